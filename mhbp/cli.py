@@ -1,0 +1,63 @@
+"""The ``mhbp`` command line. Each area registers its own commands from its ``cli_*`` module."""
+
+from __future__ import annotations
+
+import sys
+
+import typer
+
+from mhbp import __version__
+from mhbp.errors import MhbpError
+
+app = typer.Typer(
+    name="mhbp",
+    help=(
+        "mHBP — a simulated humanoid that learns its own body by babbling, brainstorming and "
+        "deciding from an episode graph (after the thesis 'my Human Brain Project').\n\n"
+        "Typical flow: record a run into an MCAP log, project the log into Neo4j and Parquet, "
+        "replay it to prove it is deterministic, and report on it."
+    ),
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"mhbp {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="Print the version and exit."),
+) -> None:
+    """mHBP command line."""
+
+
+def _register_all() -> None:
+    from mhbp import cli_body, cli_db, cli_experiments, cli_graph, cli_log, cli_replay, cli_run
+
+    for module in (cli_db, cli_log, cli_body, cli_graph, cli_experiments, cli_run, cli_replay):
+        module.register(app)
+
+
+_register_all()
+
+
+def main() -> None:
+    """Console entry point: an :class:`MhbpError` becomes one line on stderr and its exit code."""
+    try:
+        app(standalone_mode=False)
+    except MhbpError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        sys.exit(exc.exit_code)
+    except typer.Exit as exc:
+        sys.exit(exc.exit_code)
+    except typer.Abort:
+        typer.echo("aborted", err=True)
+        sys.exit(130)
+    except KeyboardInterrupt:
+        typer.echo("interrupted", err=True)
+        sys.exit(130)

@@ -1,0 +1,1 @@
+"""The append-only MCAP event log of mHBP: event types, writer, reader, recovery."""

@@ -1,0 +1,406 @@
+"""Event types: everything the agent perceives, does and is told.
+
+Each event is a frozen dataclass with a ``KIND`` (its channel, ``/mhbp/<topic>``)
+and a ``VERSION`` (its schema version). Events are the only writes of mHBP: the
+graph and the tables are derived from them.
+
+Conventions every producer and consumer relies on:
+
+* ``t_ns`` is simulation time in integer nanoseconds, never the wall clock.
+* Node ids (``action_id``, ``perception_id``, ``state_id``, ``reward_id``) come from
+  **one per-run counter shared by all node kinds**, starting at 1, so an id names
+  one node of a run whatever its label, and a path can be written as a list of ids.
+* Lists are tuples (events are immutable); JSON turns them into arrays.
+* Floats must be finite; encoding refuses NaN and infinity.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import types
+import typing
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+from mhbp.errors import LogVersionError, did_you_mean
+
+SCHEMA_VERSION = 1
+"""Version of the event schema as a whole; written into every run header."""
+
+
+@dataclass(frozen=True)
+class Event:
+    """Base of all events."""
+
+    KIND: ClassVar[str] = ""
+    TOPIC: ClassVar[str] = ""
+    VERSION: ClassVar[int] = 1
+
+    t_ns: int
+
+
+# --------------------------------------------------------------------------- nested values
+
+
+@dataclass(frozen=True)
+class MicroCall:
+    """One micro-action call inside a macro-action (one element of thesis fig. 15).
+
+    ``params`` values are JSON literals (number, string, bool) or a random spec
+    ``{"random": "uniform", "low": a, "high": b}`` drawn from the executing
+    engine's own generator when the call runs (the thesis's ``"random.random()"``).
+    """
+
+    function: str
+    params: dict[str, Any] = field(default_factory=dict)
+    enabled: bool = True
+
+
+@dataclass(frozen=True)
+class CandidatePath:
+    """One path from a similar past State to a Reward, as the Decision Engine valued it."""
+
+    start_state: int
+    node_ids: tuple[int, ...]
+    """Ids of the State and Reward nodes along the path, start first, the Reward last."""
+    rewards: tuple[float, ...]
+    """Values of the Reward nodes on the path, in path order."""
+    steps: int
+    """Number of relationships in the path."""
+    value: float
+    """Sum of rewards minus ``steps * cost_per_step``."""
+    action_ids: tuple[int, ...]
+    """Macro-actions to replay: the ``action_ids`` of the States after the start, in order."""
+
+
+# --------------------------------------------------------------------------- events
+
+
+@dataclass(frozen=True)
+class RunStarted(Event):
+    """The run header: first message of every log, also stored as MCAP metadata."""
+
+    KIND: ClassVar[str] = "run_started"
+    TOPIC: ClassVar[str] = "/mhbp/run"
+
+    run_id: str
+    experiment: str
+    seed: int
+    config: dict[str, Any]
+    """The resolved run config (``RunConfig.to_dict()``)."""
+    body_name: str
+    body_sha256: str
+    versions: dict[str, str]
+    """Versions of everything that changes bytes: mhbp, mujoco, mcap, zstandard, numpy, python."""
+    schema_version: int = SCHEMA_VERSION
+
+
+@dataclass(frozen=True)
+class MacroActionCreated(Event):
+    """An engine created a macro-action (an ``Action`` node)."""
+
+    KIND: ClassVar[str] = "macro_action_created"
+    TOPIC: ClassVar[str] = "/mhbp/action"
+
+    action_id: int
+    engine: str
+    """Registered name of the creating engine: ``babbling``, ``brainstorm``, ``decision`` …"""
+    calls: tuple[MicroCall, ...]
+    parents: tuple[int, ...] = ()
+    """Action ids this one was combined from (brainstorm), or replayed from (decision)."""
+    cost: float = 0.0
+    direction: str = "out"
+    """``in`` (only perception calls), ``out`` (no perception calls) or ``mixed``."""
+
+
+@dataclass(frozen=True)
+class MicroActionExecuted(Event):
+    """The controller executed one micro-action call of a macro-action."""
+
+    KIND: ClassVar[str] = "micro_action_executed"
+    TOPIC: ClassVar[str] = "/mhbp/micro"
+
+    action_id: int
+    index: int
+    """Position of the call inside its macro-action."""
+    function: str
+    params: dict[str, Any]
+    """Resolved parameters (random specs already drawn)."""
+    direction: str
+    joint: str | None = None
+    commanded: float | None = None
+    """Position the call asked for (radians), before clipping."""
+    applied: float | None = None
+    """Position actually sent to the actuator, after clipping to the joint range."""
+    pain: bool = False
+    """True when ``commanded`` was outside the joint's range and had to be clipped."""
+
+
+@dataclass(frozen=True)
+class PerceptionRecorded(Event):
+    """A perception was read (attention: only what a perception micro-action read exists)."""
+
+    KIND: ClassVar[str] = "perception_recorded"
+    TOPIC: ClassVar[str] = "/mhbp/perception"
+
+    perception_id: int
+    name: str
+    """Motor name (``RArmEly``) or sensor channel (``head_gyro.x``)."""
+    value: float
+    action_id: int | None = None
+    """The macro-action whose micro-action caused this reading (a ``CREATED`` relationship)."""
+    source: str = "motor"
+    """``motor`` or ``sensor``."""
+
+
+@dataclass(frozen=True)
+class FeedbackGiven(Event):
+    """A reward or penalty (a ``Reward`` node; a penalty has a negative value)."""
+
+    KIND: ClassVar[str] = "feedback_given"
+    TOPIC: ClassVar[str] = "/mhbp/feedback"
+
+    reward_id: int
+    value: float
+    source: str
+    """``tutor``, ``pain``, ``painless`` or ``intrinsic``."""
+    note: str = ""
+    action_id: int | None = None
+    """The macro-action the feedback is about, when known (pain and painless rewards)."""
+
+
+@dataclass(frozen=True)
+class StateCreated(Event):
+    """The Decision Engine classified the current perceptions into a ``State`` node."""
+
+    KIND: ClassVar[str] = "state_created"
+    TOPIC: ClassVar[str] = "/mhbp/state"
+
+    state_id: int
+    perception_ids: tuple[int, ...]
+    """The perceptions that support the state (newest first, at most ``state_perceptions``)."""
+    values: dict[str, float]
+    """Perception name → value of the newest reading of each name among ``perception_ids``."""
+    action_ids: tuple[int, ...] = ()
+    """Macro-actions executed (started) since the previous State, in order."""
+
+
+@dataclass(frozen=True)
+class DecisionMade(Event):
+    """One Decision Engine cycle: what it found, what it valued, what it did."""
+
+    KIND: ClassVar[str] = "decision_made"
+    TOPIC: ClassVar[str] = "/mhbp/decision"
+
+    cycle: int
+    state_id: int
+    similar_states: tuple[int, ...]
+    candidates: tuple[CandidatePath, ...]
+    chosen: int | None
+    """Index into ``candidates`` of the path followed, or None."""
+    best_value: float | None
+    outcome: str
+    """``decide``, ``brainstorm``, ``babble``, ``perceive``, ``nothing`` or ``drift``."""
+    reason: str
+
+
+@dataclass(frozen=True)
+class JointStates(Event):
+    """Body joint positions at a low rate, for viewing (never used by a decision)."""
+
+    KIND: ClassVar[str] = "joint_states"
+    TOPIC: ClassVar[str] = "/mhbp/joints"
+
+    positions: dict[str, float]
+
+
+@dataclass(frozen=True)
+class InputRejected(Event):
+    """An external (tutor) message was refused: malformed, oversized or unauthenticated."""
+
+    KIND: ClassVar[str] = "input_rejected"
+    TOPIC: ClassVar[str] = "/mhbp/input"
+
+    reason: str
+    size: int = 0
+
+
+@dataclass(frozen=True)
+class RunEnded(Event):
+    """Last message of a complete run."""
+
+    KIND: ClassVar[str] = "run_ended"
+    TOPIC: ClassVar[str] = "/mhbp/end"
+
+    reason: str
+    """``completed``, ``interrupted`` (Ctrl-C) or ``error: …``."""
+
+
+EVENT_TYPES: dict[str, type[Event]] = {
+    cls.KIND: cls
+    for cls in (
+        RunStarted,
+        MacroActionCreated,
+        MicroActionExecuted,
+        PerceptionRecorded,
+        FeedbackGiven,
+        StateCreated,
+        DecisionMade,
+        JointStates,
+        InputRejected,
+        RunEnded,
+    )
+}
+
+NODE_ID_FIELDS: dict[str, str] = {
+    MacroActionCreated.KIND: "action_id",
+    PerceptionRecorded.KIND: "perception_id",
+    FeedbackGiven.KIND: "reward_id",
+    StateCreated.KIND: "state_id",
+}
+"""For the event kinds that create a graph node: the field holding the node id."""
+
+
+# --------------------------------------------------------------------------- upcasting
+
+Upcaster = Callable[[dict[str, Any]], dict[str, Any]]
+UPCASTERS: dict[tuple[str, int], Upcaster] = {}
+"""``(kind, from_version)`` → function turning a version-``from_version`` payload into the next version."""
+
+
+def upcaster(kind: str, from_version: int) -> Callable[[Upcaster], Upcaster]:
+    """Register a function that lifts a ``kind`` payload from ``from_version`` to ``from_version + 1``."""
+
+    def register(fn: Upcaster) -> Upcaster:
+        UPCASTERS[(kind, from_version)] = fn
+        return fn
+
+    return register
+
+
+# --------------------------------------------------------------------------- encoding
+
+
+def event_type(kind: str) -> type[Event]:
+    """The event class for ``kind``; an unknown kind is a :class:`LogVersionError`."""
+    try:
+        return EVENT_TYPES[kind]
+    except KeyError:
+        raise LogVersionError(
+            f"unknown event kind '{kind}'{did_you_mean(kind, EVENT_TYPES.keys())}",
+            hint="the log was written by another program or a newer mHBP",
+        ) from None
+
+
+def to_dict(event: Event) -> dict[str, Any]:
+    """The JSON payload of an event: its fields plus ``"v"`` (its schema version)."""
+    payload = {"v": type(event).VERSION}
+    payload.update(_plain(event))
+    return payload
+
+
+def encode(event: Event) -> bytes:
+    """Canonical JSON bytes: sorted keys, no spaces, finite floats only."""
+    try:
+        return json.dumps(to_dict(event), sort_keys=True, separators=(",", ":"), allow_nan=False).encode()
+    except ValueError as exc:
+        raise LogVersionError(f"{event.KIND} at t={event.t_ns} ns has a non-finite number: {exc}") from None
+
+
+def from_dict(kind: str, payload: dict[str, Any]) -> Event:
+    """Build a typed event from a payload, upcasting an older version; refuse a newer one."""
+    cls = event_type(kind)
+    data = dict(payload)
+    version = data.pop("v", 1)
+    if not isinstance(version, int) or version < 1:
+        raise LogVersionError(f"{kind} event has an invalid schema version {version!r}")
+    if version > cls.VERSION:
+        raise LogVersionError(
+            f"{kind} event has schema version {version}, newer than this mHBP understands ({cls.VERSION})",
+            hint="upgrade mhbp to read this log",
+        )
+    while version < cls.VERSION:
+        step = UPCASTERS.get((kind, version))
+        if step is None:
+            raise LogVersionError(f"no upcaster for {kind} version {version} → {version + 1}")
+        data = step(data)
+        version += 1
+    return _build(cls, data, kind)
+
+
+def decode(kind: str, data: bytes) -> Event:
+    """Parse one message's JSON bytes into a typed event."""
+    try:
+        payload = json.loads(data)
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise LogVersionError(f"{kind} message is not valid JSON: {exc}") from None
+    if not isinstance(payload, dict):
+        raise LogVersionError(f"{kind} message is not a JSON object")
+    return from_dict(kind, payload)
+
+
+def _plain(value: Any) -> Any:
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, (tuple, list)):
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ValueError(f"{value!r}")
+    return value
+
+
+def _build(cls: type, data: dict[str, Any], where: str) -> Any:
+    hints = typing.get_type_hints(cls)
+    names = {f.name for f in dataclasses.fields(cls)}
+    unknown = set(data) - names
+    if unknown:
+        raise LogVersionError(f"{where}: unknown field(s) {sorted(unknown)} for {cls.__name__}")
+    kwargs = {}
+    for f in dataclasses.fields(cls):
+        if f.name in data:
+            kwargs[f.name] = _coerce(hints[f.name], data[f.name], f"{where}.{f.name}")
+        elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+            raise LogVersionError(f"{where}: missing field '{f.name}'")
+    return cls(**kwargs)
+
+
+def _coerce(tp: Any, value: Any, where: str) -> Any:
+    origin = typing.get_origin(tp)
+    args = typing.get_args(tp)
+    if tp is Any:
+        return value
+    if origin in (typing.Union, types.UnionType):
+        if value is None and type(None) in args:
+            return None
+        inner = [a for a in args if a is not type(None)]
+        return _coerce(inner[0], value, where)
+    if origin is tuple:
+        if not isinstance(value, list):
+            raise LogVersionError(f"{where}: expected a list, got {type(value).__name__}")
+        return tuple(_coerce(args[0], v, where) for v in value)
+    if origin is dict:
+        if not isinstance(value, dict):
+            raise LogVersionError(f"{where}: expected an object, got {type(value).__name__}")
+        return {k: _coerce(args[1], v, where) for k, v in value.items()}
+    if dataclasses.is_dataclass(tp):
+        if not isinstance(value, dict):
+            raise LogVersionError(f"{where}: expected an object, got {type(value).__name__}")
+        return _build(tp, value, where)
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise LogVersionError(f"{where}: expected a number, got {value!r}")
+        return float(value)
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise LogVersionError(f"{where}: expected an integer, got {value!r}")
+        return value
+    if tp in (str, bool):
+        if not isinstance(value, tp):
+            raise LogVersionError(f"{where}: expected {tp.__name__}, got {value!r}")
+        return value
+    return value
