@@ -1,0 +1,1 @@
+"""The engines: Babbling, Brainstorm, Understanding, Decision (and any registered Engine X)."""

@@ -1,0 +1,69 @@
+"""How mHBP reaches Neo4j: settings from the environment or the local server, and a driver.
+
+``NEO4J_URI`` / ``NEO4J_USERNAME`` / ``NEO4J_PASSWORD`` / ``NEO4J_DATABASE`` select any Neo4j 5
+server (``neo4j+s://`` for Aura or a cluster). Without ``NEO4J_URI`` the local server managed by
+``mhbp db`` is used (see ``mhbp.neo4j_server``).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import neo4j
+
+from mhbp.errors import Neo4jUnavailableError
+
+
+@dataclass(frozen=True)
+class Neo4jSettings:
+    uri: str
+    username: str
+    password: str
+    database: str = "neo4j"
+
+    def __repr__(self) -> str:  # never show the password
+        return f"Neo4jSettings(uri={self.uri!r}, username={self.username!r}, database={self.database!r})"
+
+
+def settings_from_env() -> Neo4jSettings | None:
+    """Settings from ``NEO4J_*`` variables, or None when ``NEO4J_URI`` is not set."""
+    uri = os.environ.get("NEO4J_URI")
+    if not uri:
+        return None
+    return Neo4jSettings(
+        uri=uri,
+        username=os.environ.get("NEO4J_USERNAME", "neo4j"),
+        password=os.environ.get("NEO4J_PASSWORD", ""),
+        database=os.environ.get("NEO4J_DATABASE", "neo4j"),
+    )
+
+
+def resolve_settings(start_local: bool = True) -> Neo4jSettings:
+    """Environment settings if given, else the local server's (started when ``start_local``)."""
+    env = settings_from_env()
+    if env is not None:
+        return env
+    from mhbp import neo4j_server  # the local server manager
+
+    return neo4j_server.local_settings(start=start_local)
+
+
+def open_driver(settings: Neo4jSettings) -> neo4j.Driver:
+    """A connected driver; an unreachable server or wrong credentials is a clear error."""
+    driver = neo4j.GraphDatabase.driver(settings.uri, auth=(settings.username, settings.password))
+    try:
+        driver.verify_connectivity()
+    except neo4j.exceptions.AuthError:
+        driver.close()
+        raise Neo4jUnavailableError(
+            f"Neo4j at {settings.uri} refused the credentials of user '{settings.username}'",
+            hint="check NEO4J_USERNAME / NEO4J_PASSWORD, or unset NEO4J_URI to use the local server",
+        ) from None
+    except (neo4j.exceptions.ServiceUnavailable, neo4j.exceptions.DriverError, OSError) as exc:
+        driver.close()
+        raise Neo4jUnavailableError(
+            f"no Neo4j answers at {settings.uri}: {exc}",
+            hint="start the local server with 'mhbp db start' or point NEO4J_URI at a running one",
+        ) from None
+    return driver
