@@ -37,9 +37,21 @@ def _root(
 
 
 def _register_all() -> None:
-    from mhbp import cli_body, cli_db, cli_experiments, cli_graph, cli_log, cli_replay, cli_run
+    from mhbp import (
+        cli_body,
+        cli_db,
+        cli_decisions,
+        cli_experiments,
+        cli_graph,
+        cli_log,
+        cli_replay,
+        cli_report,
+        cli_run,
+    )
 
-    for module in (cli_db, cli_log, cli_body, cli_graph, cli_experiments, cli_run, cli_replay):
+    for module in (
+        cli_db, cli_log, cli_body, cli_graph, cli_experiments, cli_run, cli_decisions, cli_replay, cli_report
+    ):
         module.register(app)
 
 

@@ -1,0 +1,46 @@
+"""What every engine gets, and the registry engines are found in by name.
+
+An engine reads only what its :class:`EngineContext` gives it — the run config, its own random
+stream, read-only graph queries, a read-only view of the body — and returns events. It never
+writes the graph, the tables or the log itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Protocol
+
+import numpy as np
+
+from mhbp.config import RunConfig
+from mhbp.graph_read import GraphReader
+from mhbp.ids import IdCounter
+from mhbp.registry import Registry
+
+if TYPE_CHECKING:
+    from mhbp.body.controller import Controller
+
+
+@dataclass
+class EngineContext:
+    """Everything an engine may read."""
+
+    config: RunConfig
+    rng: np.random.Generator
+    """The engine's own stream: a child of the run's SeedSequence, chosen by engine name."""
+    graph: GraphReader
+    body: Controller
+    """Read-only use: motors, ranges, site positions. Engines never call ``execute``."""
+    ids: IdCounter
+
+
+class Engine(Protocol):
+    """The smallest common shape: a registered name, built from a context."""
+
+    name: str
+
+    def __init__(self, ctx: EngineContext) -> None: ...
+
+
+ENGINES: Registry[type] = Registry("engine")
+"""Engine classes by name. Adding the thesis's "Engine X" is one module and one ``ENGINES.register``."""
