@@ -102,6 +102,10 @@ class BabblingSection:
     """n in fig. 32 is drawn from [min_repeat, max_repeat]; also MacroActionMaxSize for babbling."""
     decrease_rate: float = 0.0
     """BabblingDecreaseRate (table 11): the babbling timer's interval grows by this factor per babble."""
+    in_weight: float = 1.0
+    """Relative weight of each ``in`` (perception) micro-action when babbling draws the micro-action
+    to repeat; every ``out`` micro-action weighs 1. Experiment 5 raises it ("increase ... the
+    frequency of perception micro-actions"); 1 = uniform draw over the enabled micro-actions."""
 
 
 @dataclass(frozen=True)
@@ -129,8 +133,9 @@ class TutorSection:
     """Tutor penalty (experiment 4: -10)."""
     task: str = "right_hand_above_head"
     """What the scripted tutor rewards."""
-    probability: float = 0.5
-    """Chance that the scripted tutor reacts when it checks ("sometimes")."""
+    probability: float = 1.0
+    """Chance that the scripted tutor reacts when it checks and the task is met: 1 = every time (a
+    consistent supervisor, experiments before 11); experiment 11 sets 0.5, the thesis's "sometimes"."""
     penalize_otherwise: bool = False
     """Scripted tutor also gives the penalty when the task is not met."""
     interval_seconds: float = 1.0
@@ -184,7 +189,9 @@ class RunConfig:
     """A fully resolved run config."""
 
     experiment: str = "baseline"
+    """Name of the experiment file this config was resolved from (its stem, e.g. ``experiment-08``)."""
     description: str = ""
+    """One-line summary of what the experiment changes (not inherited from the parent)."""
     run: RunSection = field(default_factory=RunSection)
     body: BodySection = field(default_factory=BodySection)
     micro_actions: MicroActionsSection = field(default_factory=MicroActionsSection)
@@ -195,10 +202,20 @@ class RunConfig:
     tutor: TutorSection = field(default_factory=TutorSection)
     decision: DecisionSection = field(default_factory=DecisionSection)
     graph: GraphSection = field(default_factory=GraphSection)
+    thesis_result: str = ""
+    """What the thesis reported for this experiment (not inherited from the parent); the report
+    prints it next to what a run shows."""
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON-able form (tuples become lists), as written into the run header."""
         return _plain(dataclasses.asdict(self))
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], *, where: str = "run header") -> RunConfig:
+        """The inverse of :meth:`to_dict`, strictly typed (see ``mhbp.experiments.config_from_dict``)."""
+        from mhbp.experiments import config_from_dict
+
+        return config_from_dict(data, where=where)
 
 
 def _plain(value: Any) -> Any:
