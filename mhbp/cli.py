@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 
 import typer
+from typer._click import exceptions as click_exceptions  # Typer's bundled Click
 
 from mhbp import __version__
 from mhbp.errors import MhbpError
@@ -61,7 +62,12 @@ _register_all()
 def main() -> None:
     """Console entry point: an :class:`MhbpError` becomes one line on stderr and its exit code."""
     try:
-        app(standalone_mode=False)
+        # standalone_mode=False returns a command's exit code instead of exiting, and lets usage
+        # errors escape as tracebacks: exit with the returned code, print usage errors as Click does.
+        code = app(standalone_mode=False)
+    except click_exceptions.ClickException as exc:
+        exc.show()
+        sys.exit(exc.exit_code)
     except MhbpError as exc:
         typer.echo(f"error: {exc}", err=True)
         sys.exit(exc.exit_code)
@@ -73,3 +79,4 @@ def main() -> None:
     except KeyboardInterrupt:
         typer.echo("interrupted", err=True)
         sys.exit(130)
+    sys.exit(code if isinstance(code, int) else 0)

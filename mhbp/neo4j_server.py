@@ -1,0 +1,410 @@
+"""The local Neo4j server that ``mhbp db`` manages.
+
+Neo4j Community and APOC core are installed once into ``mhbp.paths.cache_dir()`` (see
+``mhbp._neo4j_install``). The server has its own home under ``mhbp.paths.data_home() / "neo4j"``::
+
+    conf/neo4j.conf   written at every start from the settings below
+    data/             the databases (``mhbp db reset`` wipes it)
+    logs/             console.log (the server's output), neo4j.log, debug.log, ...
+    run/state.json    pid and ports of the running server
+    password          the generated password of user ``neo4j`` (mode 0600, never printed)
+
+It listens on 127.0.0.1 only: Bolt on ``MHBP_BOLT_PORT`` (7687), HTTP on ``MHBP_HTTP_PORT`` (7474).
+"""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+import secrets
+import shutil
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import neo4j
+
+from mhbp import paths
+from mhbp._neo4j_install import APOC_VERSION, NEO4J_VERSION, Install, ensure_installed, find_java
+from mhbp._neo4j_proc import is_server, last_error, port_answers, port_in_use, terminate
+from mhbp.errors import ServerError
+from mhbp.graphdb import Neo4jSettings
+
+USERNAME = "neo4j"
+DEFAULT_BOLT_PORT = 7687
+DEFAULT_HTTP_PORT = 7474
+START_TIMEOUT_S = 180.0
+STOP_TIMEOUT_S = 60.0
+
+_JVM_FLAGS = (
+    "-XX:+UseG1GC",
+    "-XX:-OmitStackTraceInFastThrow",
+    "-XX:+ExitOnOutOfMemoryError",
+    "-Dfile.encoding=UTF-8",
+    "--add-opens=java.base/java.nio=ALL-UNNAMED",
+    "--add-opens=java.base/java.io=ALL-UNNAMED",
+    "--add-opens=java.base/sun.nio.ch=ALL-UNNAMED",
+    "--enable-native-access=ALL-UNNAMED",
+    "-Dio.netty.tryReflectionSetAccessible=true",
+)
+
+
+def _progress_to_stderr(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+def _port_from_env(name: str, default: int) -> int:
+    raw = os.environ.get(name)
+    if raw is None or raw.strip() == "":
+        return default
+    try:
+        port = int(raw)
+    except ValueError:
+        port = -1
+    if not 1 <= port <= 65535:
+        raise ServerError(f"{name}={raw!r} is not a TCP port", hint=f"set {name} to a number from 1 to 65535, or unset it for {default}")
+    return port
+
+
+@dataclass(frozen=True)
+class ServerConfig:
+    """Where the local server lives and how it listens; ``from_env()`` reads the environment."""
+
+    home: Path
+    cache: Path
+    bolt_port: int = DEFAULT_BOLT_PORT
+    http_port: int = DEFAULT_HTTP_PORT
+    heap_initial: str = "1g"
+    heap_max: str = "2g"
+    pagecache: str = "512m"
+    start_timeout: float = START_TIMEOUT_S
+    extra_jvm: tuple[str, ...] = field(default=())
+
+    @classmethod
+    def from_env(cls) -> ServerConfig:
+        bolt = _port_from_env("MHBP_BOLT_PORT", DEFAULT_BOLT_PORT)
+        http = _port_from_env("MHBP_HTTP_PORT", DEFAULT_HTTP_PORT)
+        if bolt == http:
+            raise ServerError(f"MHBP_BOLT_PORT and MHBP_HTTP_PORT are both {bolt}", hint="give Bolt and HTTP different ports")
+        return cls(home=paths.data_home() / "neo4j", cache=paths.cache_dir(), bolt_port=bolt, http_port=http)
+
+    @property
+    def conf_dir(self) -> Path:
+        return self.home / "conf"
+
+    @property
+    def data_dir(self) -> Path:
+        return self.home / "data"
+
+    @property
+    def logs_dir(self) -> Path:
+        return self.home / "logs"
+
+    @property
+    def console_log(self) -> Path:
+        return self.logs_dir / "console.log"
+
+    @property
+    def state_file(self) -> Path:
+        return self.home / "run" / "state.json"
+
+    @property
+    def password_file(self) -> Path:
+        return self.home / "password"
+
+
+@dataclass(frozen=True)
+class ServerStatus:
+    """What ``mhbp db status`` shows."""
+
+    running: bool
+    uri: str
+    pid: int | None
+    version: str | None
+    apoc: str | None
+    data_dir: Path
+    log: Path
+
+
+def _uri(port: int) -> str:
+    return f"bolt://127.0.0.1:{port}"
+
+
+@contextmanager
+def _locked(cfg: ServerConfig) -> Iterator[None]:
+    (cfg.home / "run").mkdir(parents=True, exist_ok=True)
+    os.chmod(cfg.home, 0o700)  # the data and the password file are the user's alone
+    with open(cfg.home / "run" / "lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        yield
+
+
+def _read_state(cfg: ServerConfig) -> dict | None:
+    try:
+        state = json.loads(cfg.state_file.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if not isinstance(state, dict) or not isinstance(state.get("pid"), int):
+        return None
+    return state
+
+
+def _running_state(cfg: ServerConfig) -> dict | None:
+    """The state of a live server of this home, or None (a stale state file is removed)."""
+    state = _read_state(cfg)
+    if state is None:
+        return None
+    if is_server(state["pid"], cfg.home):
+        return state
+    cfg.state_file.unlink(missing_ok=True)
+    return None
+
+
+def read_password(cfg: ServerConfig) -> str:
+    """The generated password of the local server."""
+    try:
+        password = cfg.password_file.read_text(encoding="utf-8").strip()
+    except FileNotFoundError:
+        raise ServerError(
+            f"the local Neo4j has data in {cfg.data_dir} but its password file {cfg.password_file} is missing",
+            hint="run 'mhbp db reset --yes' to start over with a new password (this deletes the local graph)",
+        ) from None
+    if not password:
+        raise ServerError(f"the password file {cfg.password_file} is empty", hint="run 'mhbp db reset --yes' to start over")
+    return password
+
+
+def _write_conf(cfg: ServerConfig, install: Install) -> None:
+    cfg.conf_dir.mkdir(parents=True, exist_ok=True)
+    lines = [
+        "# Written by mhbp at every 'mhbp db start'; edits are overwritten.",
+        "server.default_listen_address=127.0.0.1",
+        "server.default_advertised_address=127.0.0.1",
+        "server.bolt.enabled=true",
+        f"server.bolt.listen_address=127.0.0.1:{cfg.bolt_port}",
+        "server.http.enabled=true",
+        f"server.http.listen_address=127.0.0.1:{cfg.http_port}",
+        "server.https.enabled=false",
+        "dbms.security.auth_enabled=true",
+        "dbms.usage_report.enabled=false",
+        f"server.memory.heap.initial_size={cfg.heap_initial}",
+        f"server.memory.heap.max_size={cfg.heap_max}",
+        f"server.memory.pagecache.size={cfg.pagecache}",
+        f"server.directories.data={cfg.data_dir}",
+        f"server.directories.logs={cfg.logs_dir}",
+        f"server.directories.plugins={install.plugins}",
+        f"server.directories.run={cfg.home / 'run'}",
+        "dbms.security.procedures.unrestricted=apoc.*",
+        "",
+    ]
+    (cfg.conf_dir / "neo4j.conf").write_text("\n".join(lines), encoding="utf-8")
+
+
+def _neo4j_env(cfg: ServerConfig) -> dict[str, str]:
+    env = dict(os.environ)
+    env["NEO4J_HOME"] = str(cfg.home)
+    env["NEO4J_CONF"] = str(cfg.conf_dir)
+    return env
+
+
+def _initialise(cfg: ServerConfig, java: Path, install: Install) -> None:
+    """First start (or after reset): generate the password and set it offline."""
+    cfg.password_file.unlink(missing_ok=True)
+    fd = os.open(cfg.password_file, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    with os.fdopen(fd, "w", encoding="utf-8") as out:
+        out.write(secrets.token_urlsafe(24) + "\n")
+    os.chmod(cfg.password_file, 0o600)
+    # "@file" makes the admin tool read the password from the file: it never appears in argv or a log.
+    cmd = [str(java), "-cp", install.classpath, "org.neo4j.cli.AdminTool", "dbms", "set-initial-password", f"@{cfg.password_file}"]
+    out = subprocess.run(cmd, env=_neo4j_env(cfg), cwd=cfg.home, capture_output=True, text=True, timeout=300)
+    if out.returncode != 0:
+        cfg.password_file.unlink(missing_ok=True)
+        tail = "\n".join((out.stdout + out.stderr).strip().splitlines()[-8:])
+        raise ServerError(f"Neo4j's admin tool could not set the initial password (exit {out.returncode}):\n{tail}", hint=f"check {cfg.home}")
+
+
+def _check_ports(cfg: ServerConfig) -> None:
+    for name, port in (("MHBP_BOLT_PORT", cfg.bolt_port), ("MHBP_HTTP_PORT", cfg.http_port)):
+        if port_in_use(port):
+            raise ServerError(
+                f"port {port} on 127.0.0.1 is already taken by another program (perhaps another Neo4j)",
+                hint=f"stop that program, or choose a free port with {name}=<port>",
+            )
+
+
+def start_server(cfg: ServerConfig | None = None, progress: Callable[[str], None] = _progress_to_stderr) -> ServerStatus:
+    """Install if needed, then start the server and wait until Bolt answers. Idempotent."""
+    cfg = cfg or ServerConfig.from_env()
+    with _locked(cfg):
+        state = _running_state(cfg)
+        if state is not None:
+            progress(f"Neo4j is already running at {_uri(state['bolt_port'])} (pid {state['pid']}).")
+            return server_status(cfg)
+        java = find_java()
+        install = ensure_installed(cfg.cache, progress)
+        _check_ports(cfg)
+        for folder in (cfg.data_dir, cfg.logs_dir):
+            folder.mkdir(parents=True, exist_ok=True)
+        _write_conf(cfg, install)
+        if not (cfg.data_dir / "dbms" / "auth.ini").is_file() and not (cfg.data_dir / "databases").exists():
+            _initialise(cfg, java, install)
+        password = read_password(cfg)
+        progress(f"Starting Neo4j {NEO4J_VERSION} at {_uri(cfg.bolt_port)} (home {cfg.home}) ...")
+        began = time.monotonic()
+        proc = _spawn(cfg, java, install)
+        cfg.state_file.write_text(
+            json.dumps({"pid": proc.pid, "bolt_port": cfg.bolt_port, "http_port": cfg.http_port, "version": NEO4J_VERSION}),
+            encoding="utf-8",
+        )
+        _wait_for_bolt(cfg, proc, password)
+        progress(f"Neo4j is running at {_uri(cfg.bolt_port)} (pid {proc.pid}, ready in {time.monotonic() - began:.1f} s).")
+    return server_status(cfg)
+
+
+def _spawn(cfg: ServerConfig, java: Path, install: Install) -> subprocess.Popen:
+    cmd = [
+        str(java),
+        f"-Xms{cfg.heap_initial}",
+        f"-Xmx{cfg.heap_max}",
+        *_JVM_FLAGS,
+        *cfg.extra_jvm,
+        "-cp",
+        install.classpath,
+        "org.neo4j.server.CommunityEntryPoint",
+        f"--home-dir={cfg.home}",
+        f"--config-dir={cfg.conf_dir}",
+        "--console-mode",
+    ]
+    with open(cfg.console_log, "ab") as log:
+        return subprocess.Popen(
+            cmd, env=_neo4j_env(cfg), cwd=cfg.home, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
+            start_new_session=True,  # survives the mhbp process and its terminal
+        )
+
+
+def _wait_for_bolt(cfg: ServerConfig, proc: subprocess.Popen, password: str) -> None:
+    deadline = time.monotonic() + cfg.start_timeout
+    logs = f"{cfg.console_log} (and {cfg.logs_dir / 'debug.log'})"
+    while True:
+        code = proc.poll()
+        if code is not None:
+            cfg.state_file.unlink(missing_ok=True)
+            reason = last_error(cfg.console_log)
+            raise ServerError(
+                f"Neo4j stopped while starting (exit code {code}); its log is {logs}" + (f": {reason}" if reason else ""),
+                hint="read that log; 'mhbp db reset --yes' starts over with an empty database",
+            )
+        if port_answers(cfg.bolt_port) and _bolt_ready(cfg, password):
+            return
+        if time.monotonic() > deadline:
+            terminate(proc.pid, cfg.home, STOP_TIMEOUT_S)
+            proc.poll()
+            cfg.state_file.unlink(missing_ok=True)
+            raise ServerError(
+                f"Neo4j did not answer on Bolt port {cfg.bolt_port} within {cfg.start_timeout:.0f} s and was stopped; its log is {logs}",
+                hint="read that log; a slow machine may just need another 'mhbp db start'",
+            )
+        time.sleep(0.5)
+
+
+def _bolt_ready(cfg: ServerConfig, password: str) -> bool:
+    with neo4j.GraphDatabase.driver(_uri(cfg.bolt_port), auth=(USERNAME, password)) as driver:
+        try:
+            driver.verify_connectivity()
+        except neo4j.exceptions.AuthError:
+            raise ServerError(
+                f"the local Neo4j at {_uri(cfg.bolt_port)} refused the password in {cfg.password_file}",
+                hint="the password file does not belong to this database; 'mhbp db reset --yes' starts over",
+            ) from None
+        except (neo4j.exceptions.ServiceUnavailable, neo4j.exceptions.DriverError, OSError):
+            return False
+    return True
+
+
+def stop_server(cfg: ServerConfig | None = None) -> str:
+    """Stop the server cleanly (SIGTERM, then SIGKILL after a minute); a message says what happened."""
+    cfg = cfg or ServerConfig.from_env()
+    with _locked(cfg):
+        state = _running_state(cfg)
+        if state is None:
+            return "Neo4j is not running."
+        clean = terminate(state["pid"], cfg.home, STOP_TIMEOUT_S)
+        cfg.state_file.unlink(missing_ok=True)
+    if not clean:
+        return f"Neo4j (pid {state['pid']}) did not stop within {STOP_TIMEOUT_S:.0f} s and was killed; see {cfg.console_log}."
+    return f"Neo4j (pid {state['pid']}) stopped."
+
+
+def server_status(cfg: ServerConfig | None = None) -> ServerStatus:
+    """Whether the server runs, and its URI, pid, version and data folder."""
+    cfg = cfg or ServerConfig.from_env()
+    state = _running_state(cfg)
+    if state is None:
+        return ServerStatus(False, _uri(cfg.bolt_port), None, None, None, cfg.data_dir, cfg.console_log)
+    uri = _uri(state["bolt_port"])
+    version, apoc = _versions(uri, read_password(cfg), cfg)
+    return ServerStatus(True, uri, state["pid"], version, apoc, cfg.data_dir, cfg.console_log)
+
+
+def _versions(uri: str, password: str, cfg: ServerConfig) -> tuple[str | None, str | None]:
+    from mhbp.cypher import load
+    from mhbp.graphdb import open_driver
+
+    driver = open_driver(Neo4jSettings(uri=uri, username=USERNAME, password=password))
+    try:
+        records, _, _ = driver.execute_query(load("db_components"), database_="system")
+        version = ", ".join(f"{r['name']} {'/'.join(r['versions'])} {r['edition']}" for r in records)
+        try:
+            apoc_records, _, _ = driver.execute_query(load("db_apoc_version"), database_="neo4j")
+            apoc = str(apoc_records[0]["version"])
+        except neo4j.exceptions.Neo4jError:
+            apoc = None
+    finally:
+        driver.close()
+    return version, apoc
+
+
+def reset_server(cfg: ServerConfig | None = None) -> str:
+    """Stop the server if it runs, then delete its data folder and password (the next start makes new ones)."""
+    cfg = cfg or ServerConfig.from_env()
+    stopped = stop_server(cfg)
+    with _locked(cfg):
+        shutil.rmtree(cfg.data_dir, ignore_errors=True)
+        cfg.password_file.unlink(missing_ok=True)
+    return f"{stopped} Deleted {cfg.data_dir} and the password file."
+
+
+def local_settings(start: bool = True, cfg: ServerConfig | None = None) -> Neo4jSettings:
+    """Connection settings of the local server, starting it first when ``start`` (else it must run)."""
+    cfg = cfg or ServerConfig.from_env()
+    state = _running_state(cfg)
+    if state is None:
+        if not start:
+            raise ServerError(
+                f"the local Neo4j is not running (home {cfg.home})",
+                hint="start it with 'mhbp db start', or set NEO4J_URI to use another server",
+            )
+        start_server(cfg)
+        state = _running_state(cfg)
+        if state is None:
+            raise ServerError(f"the local Neo4j stopped right after starting; see {cfg.console_log}", hint="read that log")
+    return Neo4jSettings(uri=_uri(state["bolt_port"]), username=USERNAME, password=read_password(cfg), database="neo4j")
+
+
+__all__ = [
+    "APOC_VERSION",
+    "NEO4J_VERSION",
+    "ServerConfig",
+    "ServerStatus",
+    "local_settings",
+    "read_password",
+    "reset_server",
+    "server_status",
+    "start_server",
+    "stop_server",
+]
