@@ -1,0 +1,281 @@
+"""The Decision Engine (thesis 3.3.6, fig. 39; experiments 3, 4, 8, 9, 11).
+
+Each cycle it classifies the newest perceptions into a State, finds similar past States, asks the
+graph for bounded forward paths from them to Rewards, values every path and either plans to
+replay the best path's macro-actions (when its value beats the cost of doing nothing) or falls
+back as the config says. It reads the graph only through the named ``decision_*`` queries and
+returns events; the agent loop executes the plan and calls :meth:`DecisionEngine.drifted` after
+each step.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass, field
+from typing import Any
+
+from mhbp import cypher
+from mhbp.config import RunConfig
+from mhbp.engines import _paths, _similarity
+from mhbp.engines.base import ENGINES, EngineContext
+from mhbp.errors import ConfigError, GraphError
+from recorders.events import CandidatePath, DecisionMade, Event, MacroActionCreated, MicroCall, StateCreated
+
+NOT_FOUND = "no path (policy) was found - CANNOT DECIDE based on experience"
+"""The thesis's own words (figs. 43, 44, 48) for a cycle without a path to follow."""
+
+_REL_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+@dataclass
+class PlanStep:
+    """One macro-action of a plan: the decision copy to execute and the State expected after it."""
+
+    action_id: int
+    calls: tuple[MicroCall, ...]
+    expected: dict[str, float]
+
+
+@dataclass
+class DecisionResult:
+    """What one cycle produced."""
+
+    events: list[Event]
+    """StateCreated, DecisionMade, then the MacroActionCreated copies of the plan."""
+    plan: list[PlanStep] = field(default_factory=list)
+    outcome: str = "nothing"
+
+
+def check_config(config: RunConfig) -> None:
+    """Refuse decision settings the engine cannot work with, naming the field and a fix."""
+    d = config.decision
+    rel = config.graph.sequence_rel
+    if not isinstance(rel, str) or not _REL_NAME.match(rel):
+        raise ConfigError(
+            f"graph.sequence_rel = {rel!r} is not a relationship type name",
+            hint="use letters, digits and '_' only, e.g. 'SEQUENCE' or 'SpecificSEQUENCE'",
+        )
+    for name in ("max_hops", "max_paths", "max_similar_states", "state_perceptions"):
+        value = getattr(d, name)
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ConfigError(f"decision.{name} = {value!r} must be a whole number >= 1")
+    for name in ("similarity_threshold", "differ_too_much", "cluster_window_seconds"):
+        value = getattr(d, name)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0:
+            raise ConfigError(f"decision.{name} = {value!r} must be a number >= 0")
+    if isinstance(d.max_perception_name_count, bool) or not isinstance(d.max_perception_name_count, int) \
+            or d.max_perception_name_count < 0:
+        raise ConfigError(
+            f"decision.max_perception_name_count = {d.max_perception_name_count!r} must be a whole number >= 0"
+        )
+
+
+class DecisionEngine:
+    """mDE: one :meth:`cycle` per Decision Engine tick of the agent loop."""
+
+    name = "decision"
+
+    def __init__(self, ctx: EngineContext) -> None:
+        check_config(ctx.config)
+        self.ctx = ctx
+        self.d = ctx.config.decision
+        self.rel_filter = f"{ctx.config.graph.sequence_rel}>"
+
+    # ------------------------------------------------------------------ the cycle
+
+    def cycle(self, now_ns: int, cycle: int, action_ids: tuple[int, ...]) -> DecisionResult:
+        """Create the State, find similar States and paths, value them, decide or fall back."""
+        rows = self._current_rows()
+        perception_ids, values = _similarity.current_state(rows)
+        state_id = self.ctx.ids.next()
+        state = StateCreated(
+            t_ns=now_ns, state_id=state_id, perception_ids=perception_ids, values=values,
+            action_ids=tuple(int(a) for a in action_ids),
+        )
+        similar = self._similar_states(values, _similarity.newest_ids(rows), state_id)
+        candidates, steps_of = self._candidates(similar)
+        chosen = _paths.choose(candidates, self.d.cost_of_doing_nothing)
+        best = candidates[0].value if candidates else None
+
+        copies: list[Event] = []
+        plan: list[PlanStep] = []
+        if chosen is not None:
+            outcome = "decide"
+            plan, copies = self._plan(now_ns, steps_of[chosen])
+            reason = self._decided_reason(candidates, chosen, similar)
+        else:
+            outcome = self._undecided()
+            reason = self._undecided_reason(candidates, best)
+        decision = DecisionMade(
+            t_ns=now_ns, cycle=cycle, state_id=state_id, similar_states=tuple(similar),
+            candidates=tuple(candidates), chosen=chosen, best_value=best, outcome=outcome, reason=reason,
+        )
+        return DecisionResult(events=[state, decision, *copies], plan=plan, outcome=outcome)
+
+    def drifted(self, expected: dict[str, float]) -> bool:
+        """``differTooMuch``: a shared perception differs from the newest reading by more than allowed."""
+        _, current = _similarity.current_state(self._current_rows())
+        return _similarity.differs_too_much(expected, current, self.d.differ_too_much)
+
+    def after_plan(self) -> str | None:
+        """Experiment 4 (``explore_after_policy``): what to do once a plan has been replayed."""
+        if not self.d.explore_after_policy:
+            return None
+        return self._explore()
+
+    # ------------------------------------------------------------------ getCurrentState / getSimilarStates
+
+    def _current_rows(self) -> list[dict[str, Any]]:
+        return self.ctx.graph.query("decision_current_perceptions", limit=self.d.state_perceptions)
+
+    def _similar_states(self, values: dict[str, float], exclude_ids: tuple[int, ...], state_id: int) -> list[int]:
+        if not values:
+            return []
+        rows = self.ctx.graph.query(
+            "decision_similar_readings",
+            current=_similarity.search_ranges(values, self.d.similarity_threshold),
+            threshold=float(self.d.similarity_threshold),
+            exclude=list(exclude_ids),
+            limit=self.d.max_similar_states * self.d.state_perceptions,
+        )
+        readings = [_similarity.Reading(int(r["id"]), str(r["name"]), int(r["t_ns"])) for r in rows]
+        window_ns = round(self.d.cluster_window_seconds * 1e9)
+        ranked = _similarity.rank_clusters(_similarity.clusters(readings, window_ns), self.d.max_perception_name_count)
+        found: dict[int, int] = {}
+        picked: list[int] = []
+        chunk = max(2 * self.d.max_similar_states, 16)
+        for start in range(0, len(ranked), chunk):
+            part = ranked[start:start + chunk]
+            points = [{"key": start + i, "t_ns": c.last.t_ns, "id": c.last.id} for i, c in enumerate(part)]
+            found.update({int(r["key"]): int(r["id"]) for r in self.ctx.graph.query("decision_states_after", points=points)})
+            seen = start + len(part)
+            picked = _similarity.pick_states([found.get(i) for i in range(seen)], state_id, self.d.max_similar_states)
+            if len(picked) >= self.d.max_similar_states:
+                break
+        return picked
+
+    # ------------------------------------------------------------------ getPathsToRewards / calculatePathValue
+
+    def _candidates(self, similar: list[int]) -> tuple[list[CandidatePath], list[list[tuple[int, dict[str, float]]]]]:
+        if not similar:
+            return [], []
+        rows = self.ctx.graph.query(
+            "decision_paths",
+            starts=[{"id": s, "rank": i} for i, s in enumerate(similar)],
+            rel_filter=self.rel_filter,
+            max_hops=self.d.max_hops,
+            cost_per_step=float(self.d.cost_per_step),
+            max_paths=self.d.max_paths,
+        )
+        if not rows:
+            return [], []
+        ends = {(r["times"][-1], r["node_ids"][-1]) for r in rows}
+        points = [{"key": i, "t_ns": t, "id": n} for i, (t, n) in enumerate(sorted(ends))]
+        key_of = {(p["t_ns"], p["id"]): p["key"] for p in points}
+        nexts: dict[int, _paths.NextState] = {}
+        for r in self.ctx.graph.query("decision_states_after", points=points):
+            nexts[int(r["key"])] = _paths.NextState(
+                int(r["id"]), _paths.state_values(r["names"] or [], r["values"] or []),
+                tuple(int(a) for a in (r["action_ids"] or [])),
+            )
+        wanted = sorted({int(a) for r in rows for lst in r["action_lists"] for a in lst}
+                        | {a for n in nexts.values() for a in n.action_ids})
+        self._actions = {int(a["id"]): a for a in self.ctx.graph.query("decision_actions", ids=wanted)}
+        times = {a: int(row["t_ns"]) for a, row in self._actions.items()}
+        built = []
+        for r in rows:
+            nxt = nexts.get(key_of[(r["times"][-1], r["node_ids"][-1])])
+            steps = _paths.plan_steps(r, nxt, times)
+            built.append((_paths.candidate(r, steps, self.d.cost_per_step), int(r["rank"]), steps))
+        built.sort(key=lambda b: _paths.order_key(b[0], b[1]))
+        return [b[0] for b in built], [b[2] for b in built]
+
+    # ------------------------------------------------------------------ the plan
+
+    def _plan(self, now_ns: int, steps: list[tuple[int, dict[str, float]]]) -> tuple[list[PlanStep], list[Event]]:
+        missing = [a for a, _ in steps if a not in self._actions]
+        if missing:
+            extra = self.ctx.graph.query("decision_actions", ids=sorted(missing))
+            self._actions.update({int(a["id"]): a for a in extra})
+        plan: list[PlanStep] = []
+        events: list[Event] = []
+        for original, expected in steps:
+            row = self._actions.get(original)
+            if row is None:
+                raise GraphError(
+                    f"run {self.ctx.graph.run_id}: the chosen path replays macro-action {original}, "
+                    "but the graph has no Action node with that id",
+                    hint="re-project the run's log (mhbp project) so every Action is in the graph",
+                )
+            calls = parse_calls(row["calls"], original)
+            copy_id = self.ctx.ids.next()
+            events.append(MacroActionCreated(
+                t_ns=now_ns, action_id=copy_id, engine=self.name, calls=calls, parents=(original,),
+                cost=float(row["cost"] or 0.0), direction=str(row["direction"] or "out"),
+            ))
+            plan.append(PlanStep(action_id=copy_id, calls=calls, expected=dict(expected)))
+        return plan, events
+
+    # ------------------------------------------------------------------ fallbacks and reasons
+
+    def _explore(self) -> str:
+        rows = self.ctx.graph.query("decision_action_count")
+        return "brainstorm" if rows and int(rows[0]["n"]) >= 2 else "babble"
+
+    def _undecided(self) -> str:
+        if self.d.perceive_when_undecided:
+            return "perceive"
+        if self.d.explore_when_undecided:
+            return self._explore()
+        return "nothing"
+
+    def _decided_reason(self, candidates: list[CandidatePath], chosen: int, similar: list[int]) -> str:
+        path = candidates[chosen]
+        number = sum(1 for c in candidates[: chosen + 1] if c.start_state == path.start_state)
+        return (
+            f"decided to follow path number {number} starting in state {path.start_state}; "
+            f"path(policy)Value = {path.value!r} > cost of doing nothing ({self.d.cost_of_doing_nothing!r}); "
+            f"{len(path.action_ids)} macro-action(s) to replay"
+        )
+
+    def _undecided_reason(self, candidates: list[CandidatePath], best: float | None) -> str:
+        if best is None:
+            return NOT_FOUND
+        if best <= self.d.cost_of_doing_nothing:
+            return (
+                f"no path (policy) beats the cost of doing nothing ({self.d.cost_of_doing_nothing!r}); "
+                f"best path(policy)Value = {best!r} - CANNOT DECIDE based on experience"
+            )
+        return "the paths (policies) above the cost of doing nothing replay no macro-action - CANNOT DECIDE based on experience"
+
+
+def parse_calls(text: Any, action_id: int) -> tuple[MicroCall, ...]:
+    """An Action node's ``calls`` JSON (the fig. 15 list) as typed :class:`MicroCall`s."""
+    try:
+        items = json.loads(text) if isinstance(text, str) else None
+    except json.JSONDecodeError as exc:
+        raise GraphError(f"Action {action_id}: 'calls' is not valid JSON ({exc})") from None
+    if not isinstance(items, list):
+        raise GraphError(f"Action {action_id}: 'calls' must be a JSON list of micro-action calls, got {text!r:.80}")
+    calls = []
+    for i, item in enumerate(items):
+        if not isinstance(item, dict) or not isinstance(item.get("function"), str):
+            raise GraphError(f"Action {action_id}: call {i} has no 'function' name: {item!r:.80}")
+        params = item.get("params", {})
+        enabled = item.get("enabled", True)
+        if not isinstance(params, dict) or not isinstance(enabled, bool):
+            raise GraphError(f"Action {action_id}: call {i} needs an object 'params' and a boolean 'enabled'")
+        calls.append(MicroCall(function=item["function"], params=params, enabled=enabled))
+    return tuple(calls)
+
+
+ENGINES.register(DecisionEngine.name, DecisionEngine)
+
+
+def ensure_indexes(driver: Any, database: str = "neo4j") -> None:
+    """Create the index the similarity search seeks on, (run, name, value) of Perception, if missing.
+
+    The projector's schema already indexes (run, name) and (run, t_ns); this one lets the value
+    range of ``decision_similar_readings`` be an index seek instead of a scan of every reading."""
+    driver.execute_query(cypher.load("decision_index_perception_name"), database_=database)
