@@ -1,0 +1,4 @@
+// Relationship count per type for one run (relationships leaving the run's nodes).
+MATCH (a:Run|Parameter|Action|Perception|State|Reward {run: $run})-[r]->()
+RETURN type(r) AS type, count(*) AS n
+ORDER BY type
