@@ -17,6 +17,7 @@ Conventions every producer and consumer relies on:
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import math
 import types
@@ -209,12 +210,19 @@ class DecisionMade(Event):
 
 @dataclass(frozen=True)
 class JointStates(Event):
-    """Body joint positions at a low rate, for viewing (never used by a decision)."""
+    """Body joint positions (and velocities) at a low rate, for viewing (never used by a decision).
+
+    Version 2 added ``velocities``; a version-1 payload is upcast with ``velocities = {}``.
+    """
 
     KIND: ClassVar[str] = "joint_states"
     TOPIC: ClassVar[str] = "/mhbp/joints"
+    VERSION: ClassVar[int] = 2
 
     positions: dict[str, float]
+    """Joint name → position (radians)."""
+    velocities: dict[str, float] = field(default_factory=dict)
+    """Joint name → velocity (rad/s); empty when the producer did not record them (and in v1 logs)."""
 
 
 @dataclass(frozen=True)
@@ -279,6 +287,12 @@ def upcaster(kind: str, from_version: int) -> Callable[[Upcaster], Upcaster]:
         return fn
 
     return register
+
+
+@upcaster(JointStates.KIND, 1)
+def _joint_states_v1_to_v2(data: dict[str, Any]) -> dict[str, Any]:
+    """Version 1 had positions only: velocities were not recorded."""
+    return {**data, "velocities": {}}
 
 
 # --------------------------------------------------------------------------- encoding
@@ -354,18 +368,27 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def _build(cls: type, data: dict[str, Any], where: str) -> Any:
+@functools.cache
+def _fields_of(cls: type) -> tuple[tuple[str, Any, bool], ...]:
+    """``(name, type hint, required)`` of each dataclass field; cached, decoding is hot."""
     hints = typing.get_type_hints(cls)
-    names = {f.name for f in dataclasses.fields(cls)}
-    unknown = set(data) - names
+    return tuple(
+        (f.name, hints[f.name], f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING)
+        for f in dataclasses.fields(cls)
+    )
+
+
+def _build(cls: type, data: dict[str, Any], where: str) -> Any:
+    fields = _fields_of(cls)
+    unknown = set(data).difference(name for name, _, _ in fields)
     if unknown:
         raise LogVersionError(f"{where}: unknown field(s) {sorted(unknown)} for {cls.__name__}")
     kwargs = {}
-    for f in dataclasses.fields(cls):
-        if f.name in data:
-            kwargs[f.name] = _coerce(hints[f.name], data[f.name], f"{where}.{f.name}")
-        elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
-            raise LogVersionError(f"{where}: missing field '{f.name}'")
+    for name, hint, required in fields:
+        if name in data:
+            kwargs[name] = _coerce(hint, data[name], f"{where}.{name}")
+        elif required:
+            raise LogVersionError(f"{where}: missing field '{name}'")
     return cls(**kwargs)
 
 

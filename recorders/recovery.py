@@ -1,0 +1,69 @@
+"""Rewrite a truncated log (crashed writer) as a complete one, keeping every readable event.
+
+The input is read by a linear scan (its summary, if any, is not trusted), every event is
+written again with the same writer settings (``flush_seconds`` from the input's
+``mhbp.writer`` metadata) into a temporary file next to the output, which is renamed
+into place only when it is complete: there is never a partial output file. No
+``RunEnded`` is invented; the output carries an ``mhbp.recovery`` metadata record that
+says what the input was.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from pathlib import Path
+
+from mhbp.errors import LogError
+from recorders import _format as fmt
+from recorders.reader import LogReader, LogStatus, open_log
+from recorders.writer import LogWriter
+
+
+def recover(source: Path, target: Path, *, force: bool = False) -> tuple[LogStatus, LogStatus]:
+    """Rewrite ``source`` into ``target``; returns ``(status of source, status of target)``.
+
+    Refuses to write over ``source`` (always) or over an existing ``target`` (unless ``force``).
+    """
+    source, target = Path(source), Path(target)
+    if target.exists() and source.exists() and os.path.samefile(source, target):
+        raise LogError(f"{target}: the output would overwrite the input log; choose another OUT path")
+    if target.exists() and not force:
+        raise LogError(f"{target}: the output file exists; pass --force to replace it")
+    if target.exists() and not target.is_file():
+        raise LogError(f"{target}: the output path exists and is not a regular file")
+    if not target.parent.is_dir():
+        raise LogError(f"{target.parent}: the output directory does not exist")
+    reader = open_log(source, scan=True)
+    before = reader.status()
+    flush_seconds = _flush_seconds(reader)
+    note = {
+        "source": source.name,
+        "source_status": before.message,
+        "events": str(before.count),
+    }
+    handle, temp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent)
+    os.close(handle)
+    temp = Path(temp_name)
+    try:
+        events = reader.events()
+        with LogWriter(temp, reader.header, flush_seconds=flush_seconds,
+                       metadata={fmt.RECOVERY_METADATA: note}) as writer:
+            next(events)  # the header, already written by LogWriter
+            for event in events:
+                writer.write(event)
+        os.replace(temp, target)
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            temp.unlink()
+    return before, open_log(target).status()
+
+
+def _flush_seconds(reader: LogReader) -> float:
+    settings = reader.metadata.get(fmt.WRITER_METADATA, {})
+    try:
+        flush_ns = int(settings.get("flush_ns", "1000000000"))
+    except ValueError:
+        flush_ns = 1_000_000_000
+    return flush_ns / 1e9 if flush_ns > 0 else 1.0

@@ -1,0 +1,178 @@
+"""The log writer: one MCAP file per run, deterministic and crash-safe.
+
+Layout of a log (all settings fixed in :mod:`recorders._format`):
+
+* MCAP header with profile ``mhbp`` and library ``mhbp-recorder/1``;
+* metadata ``mhbp.run_header`` (a copy of the header event) and ``mhbp.writer``;
+* one channel per event kind (topic = the class's ``TOPIC``, message encoding ``json``),
+  its JSON Schema registered once, when the kind is first written;
+* messages with ``log_time = publish_time = t_ns`` and ``sequence`` = event index, the
+  run header (index 0) first, in zstd-compressed chunks.
+
+A chunk is closed and handed to the OS as soon as the next event is ``flush_seconds`` of
+simulation time after the chunk's first event (or when it passes ``CHUNK_SIZE`` bytes),
+so a writer killed at any instant loses at most the last ``flush_seconds`` of events.
+All of this depends only on the events, never on the wall clock: same events, same bytes.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+from types import TracebackType
+
+from mcap.writer import Writer
+
+from mhbp.errors import LogError
+from recorders import _format as fmt
+from recorders.events import EVENT_TYPES, Event, RunEnded, RunStarted, encode, to_dict
+from recorders.schema import schema_bytes, schema_name
+
+_MAX_U64 = 2**64 - 1
+_MAX_SEQUENCE = 2**32 - 1
+
+
+class LogWriter:
+    """Writes the events of one run to an MCAP file; use as a context manager."""
+
+    def __init__(
+        self,
+        path: Path,
+        header: RunStarted,
+        *,
+        flush_seconds: float = 1.0,
+        metadata: dict[str, dict[str, str]] | None = None,
+    ) -> None:
+        """Create (or replace) ``path`` and write the run header as event 0.
+
+        ``metadata``: extra MCAP metadata records (name → string map) written after the
+        header's copy, e.g. the note ``mhbp log recover`` leaves.
+        """
+        if not isinstance(header, RunStarted):
+            raise LogError(f"the first event of a log must be a RunStarted header, got {type(header).__name__}")
+        if isinstance(flush_seconds, bool) or not isinstance(flush_seconds, (int, float)) or not (
+            math.isfinite(flush_seconds) and flush_seconds > 0
+        ):
+            raise LogError(f"flush_seconds must be a positive number of simulated seconds, got {flush_seconds!r}")
+        self.path = Path(path)
+        self._flush_ns = max(1, round(flush_seconds * 1e9))
+        self._channels: dict[str, int] = {}
+        self._count = 0
+        self._last_t = 0
+        self._chunk_t: int | None = None
+        self._closed = False
+        encode(header)  # refuses a non-finite number before any file exists
+        header_copy = fmt.header_to_metadata(header, to_dict(header))
+        try:
+            self._file = open(self.path, "wb")  # noqa: SIM115 - closed in close()
+        except OSError as exc:
+            raise LogError(f"cannot create log file {self.path}: {exc.strerror or exc}") from None
+        try:
+            self._mcap = Writer(
+                self._file,
+                chunk_size=fmt.CHUNK_SIZE,
+                compression=fmt.COMPRESSION,
+                enable_data_crcs=True,
+            )
+            self._mcap.start(profile=fmt.PROFILE, library=fmt.LIBRARY)
+            self._mcap.add_metadata(fmt.HEADER_METADATA, header_copy)
+            self._mcap.add_metadata(fmt.WRITER_METADATA, fmt.writer_metadata(self._flush_ns))
+            for name, values in sorted((metadata or {}).items()):
+                self._mcap.add_metadata(name, dict(sorted(values.items())))
+            self._append(header)
+            self.flush()
+        except BaseException:
+            self._closed = True
+            self._file.close()
+            self.path.unlink(missing_ok=True)
+            raise
+
+    @property
+    def count(self) -> int:
+        """Number of events written so far, the header included."""
+        return self._count
+
+    def write(self, event: Event) -> int:
+        """Append one event and return its index (the header is 0).
+
+        Events must come in simulation-time order (``t_ns`` never decreases), so the log
+        order is the ``(t_ns, index)`` order every reader relies on.
+        """
+        if self._closed:
+            raise LogError(f"{self.path}: the log is closed; cannot write {type(event).__name__}")
+        if isinstance(event, RunStarted):
+            raise LogError(f"{self.path}: a log has one RunStarted header (index 0); refusing a second one")
+        return self._append(event)
+
+    def advance(self, t_ns: int) -> None:
+        """Tell the writer simulation time has reached ``t_ns`` with no event: closes a stale chunk."""
+        if self._chunk_t is not None and t_ns - self._chunk_t >= self._flush_ns:
+            self.flush()
+
+    def flush(self) -> None:
+        """Close the open chunk now and hand it to the OS (``file.flush()``, no fsync)."""
+        if self._closed:
+            return
+        self._mcap.flush()
+        self._chunk_t = None
+
+    def close(self, ended: RunEnded | None = None) -> None:
+        """Append ``ended`` if given, write the index and footer, fsync and close. Idempotent."""
+        if self._closed:
+            return
+        try:
+            if ended is not None:
+                if not isinstance(ended, RunEnded):
+                    raise LogError(f"close() takes a RunEnded event, got {type(ended).__name__}")
+                self._append(ended)
+            self._mcap.finish()
+            self._file.flush()
+            os.fsync(self._file.fileno())
+        finally:
+            self._closed = True
+            self._file.close()
+
+    def __enter__(self) -> LogWriter:
+        return self
+
+    def __exit__(
+        self, kind: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ internals
+
+    def _append(self, event: Event) -> int:
+        cls = type(event)
+        if EVENT_TYPES.get(cls.KIND) is not cls:
+            raise LogError(f"{cls.__name__} is not a registered event type (recorders.events.EVENT_TYPES)")
+        t_ns = event.t_ns
+        if isinstance(t_ns, bool) or not isinstance(t_ns, int) or not 0 <= t_ns <= _MAX_U64:
+            raise LogError(f"{cls.KIND} event {self._count}: t_ns must be a non-negative integer, got {t_ns!r}")
+        if t_ns < self._last_t:
+            raise LogError(
+                f"{cls.KIND} event {self._count} at t_ns={t_ns} is earlier than the previous event "
+                f"(t_ns={self._last_t}); events must be written in simulation-time order"
+            )
+        if self._count > _MAX_SEQUENCE:
+            raise LogError(f"{self.path}: more than {_MAX_SEQUENCE + 1} events do not fit in one log")
+        data = encode(event)
+        if len(data) > fmt.MAX_EVENT_BYTES:
+            raise LogError(
+                f"{cls.KIND} event {self._count} encodes to {len(data)} bytes (limit {fmt.MAX_EVENT_BYTES})"
+            )
+        if self._chunk_t is not None and t_ns - self._chunk_t >= self._flush_ns:
+            self.flush()
+        channel = self._channels.get(cls.KIND)
+        if channel is None:
+            schema = self._mcap.register_schema(schema_name(cls), fmt.SCHEMA_ENCODING, schema_bytes(cls))
+            channel = self._mcap.register_channel(cls.TOPIC, fmt.MESSAGE_ENCODING, schema, fmt.channel_metadata(cls))
+            self._channels[cls.KIND] = channel
+        index = self._count
+        self._mcap.add_message(channel, log_time=t_ns, data=data, publish_time=t_ns, sequence=index)
+        self._count += 1
+        self._last_t = t_ns
+        if self._chunk_t is None:
+            self._chunk_t = t_ns
+        return index
