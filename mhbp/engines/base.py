@@ -44,3 +44,29 @@ class Engine(Protocol):
 
 ENGINES: Registry[type] = Registry("engine")
 """Engine classes by name. Adding the thesis's "Engine X" is one module and one ``ENGINES.register``."""
+
+
+def engine_rng(seed: int, name: str) -> np.random.Generator:
+    """The own stream of engine ``name`` in run ``seed`` (a SeedSequence child keyed by CRC-32 of the name)."""
+    from mhbp.engines._seeding import named_stream
+
+    return named_stream(seed, name)
+
+
+def create_engine(name: str, ctx: EngineContext) -> Engine:
+    """Build the registered engine ``name``; an unknown name gets "did you mean"."""
+    _load_builtin_engines()
+    cls = ENGINES.get(name)
+    return cls(ctx)
+
+
+def _load_builtin_engines() -> None:
+    """Import the shipped engine modules so they register themselves (idempotent)."""
+    import importlib
+
+    for module in ("babbling", "brainstorm", "understanding", "decision"):
+        try:
+            importlib.import_module(f"mhbp.engines.{module}")
+        except ModuleNotFoundError as exc:  # an engine module not written yet
+            if exc.name != f"mhbp.engines.{module}":
+                raise
