@@ -1,9 +1,46 @@
-"""CLI commands of this area (placeholder until the area's issue lands)."""
+"""``mhbp decisions LOG``: print a recorded log's Decision Engine cycles like the thesis's logs."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import typer
+
+from mhbp.errors import LogError
+
+
+def decisions(
+    log: Path = typer.Argument(..., help="An mHBP MCAP event log (from 'mhbp record'), complete or cut short by a crash."),
+    cycles: int | None = typer.Option(
+        None, "--cycles", "-n", min=1, help="Print only the first N Decision Engine cycles (default: all)."
+    ),
+) -> None:
+    """Print the Decision Engine log of a recorded run.
+
+    Each cycle is printed as in the thesis (figs. 43, 44, 48, 49), stamped with simulation time:
+    the new State, every path found from each similar past State with its value, the number of
+    similar States, and what the engine did (decided and replayed macro-actions, or could not
+    decide and brainstormed, babbled or perceived more). A summary line ends the output.
+    """
+    from mhbp.decision_log import Summary, decision_lines
+
+    if not log.is_file():
+        raise LogError(f"no log file at {log}", hint="give the path of an .mcap log written by 'mhbp record'")
+    try:
+        from recorders.reader import read_events
+    except ImportError:
+        raise LogError("this mhbp has no MCAP log reader (recorders.reader) yet; cannot read logs") from None
+    events, status = read_events(log)
+    summary = Summary()
+    lines = list(decision_lines(events, cycles, summary))  # everything is read before anything is printed
+    for text in lines:
+        typer.echo(text)
+    typer.echo(summary.text())
+    if not getattr(status, "complete", True):
+        message = getattr(status, "message", "") or "the log is truncated"
+        typer.echo(f"note: {message}", err=True)
 
 
 def register(app: typer.Typer) -> None:
-    """Add this area's commands to the root app."""
+    """Add ``mhbp decisions`` to the root app."""
+    app.command("decisions")(decisions)
