@@ -26,19 +26,17 @@ def decisions(
 
     if not log.is_file():
         raise LogError(f"no log file at {log}", hint="give the path of an .mcap log written by 'mhbp record'")
-    try:
-        from recorders.reader import read_events
-    except ImportError:
-        raise LogError("this mhbp has no MCAP log reader (recorders.reader) yet; cannot read logs") from None
-    events, status = read_events(log)
+    from recorders.reader import open_log
+
+    reader = open_log(log)
+    status = reader.status()
     summary = Summary()
-    lines = list(decision_lines(events, cycles, summary))  # everything is read before anything is printed
+    lines = list(decision_lines(reader.events(), cycles, summary))  # read all before printing anything
     for text in lines:
         typer.echo(text)
     typer.echo(summary.text())
-    if not getattr(status, "complete", True):
-        message = getattr(status, "message", "") or "the log is truncated"
-        typer.echo(f"note: {message}", err=True)
+    if not status.complete:
+        typer.echo(f"note: {status.message}", err=True)
 
 
 def register(app: typer.Typer) -> None:

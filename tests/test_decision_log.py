@@ -82,3 +82,25 @@ def test_cli_missing_log_is_one_clear_error(tmp_path):
 def test_cli_help_explains_the_command():
     result = CliRunner().invoke(_app(), ["decisions", "--help"])
     assert result.exit_code == 0 and "Decision Engine" in result.output and "--cycles" in result.output
+
+
+def test_cli_prints_a_recorded_log(tmp_path):
+    from recorders.events import RunEnded, RunStarted
+    from recorders.writer import LogWriter
+
+    path = tmp_path / "run.mcap"
+    header = RunStarted(t_ns=0, run_id="r", experiment="baseline", seed=1, config={}, body_name="atlas",
+                        body_sha256="0" * 64, versions={})
+    p1 = CandidatePath(start_state=3, node_ids=(3, 4), rewards=(-5.0,), steps=1, value=-5.0, action_ids=(2,))
+    with LogWriter(path, header) as writer:
+        events = _cycle(1_500_000_000, 7, "babble", [p1], [3], reason="no path (policy) beats it")
+        for event in events + _cycle(2_500_000_000, 9, "nothing"):
+            writer.write(event)
+        writer.close(RunEnded(t_ns=3_000_000_000, reason="completed"))
+    result = CliRunner().invoke(_app(), ["decisions", str(path), "--cycles", "1"])
+    assert result.exit_code == 0, result.output
+    lines = result.output.splitlines()
+    assert lines[0] == "t=1.500s - DecisionEngine - Created a new State node with id=7"
+    assert "t=1.500s - DecisionEngine - processed path number 1 starting in state 3; path(policy)Value = -5.0" in lines
+    assert "Lets do some babbling" in lines[-2] and "id=9" not in result.output
+    assert lines[-1].startswith("1 Decision Engine cycle(s): babble 1")
