@@ -1,0 +1,284 @@
+"""The Agent Controller: runs micro-action calls on a body and turns what happens into events.
+
+Timing: the model's timestep is set to ``run.timestep``; every executed call takes
+``run.micro_action_seconds`` of simulation (rounded to whole steps) after its effect is applied;
+``function_0004`` waits its ``seconds`` on top. ``time_ns`` counts whole steps times the step in
+integer nanoseconds. Nothing reads the wall clock, so the same calls from the same seed give the
+same bytes.
+
+Driving: a motor with a position actuator gets its target as the actuator's control. A motor
+with a torque actuator is driven by the controller's PD loop, every physics step::
+
+    torque = kp * (target - q) - kd * qdot,   ctrl = clip(torque / gear, ctrlrange)
+    kp = M0 * w**2,  kd = 2 * M0 * w,  w = 2*pi*PD_HZ
+
+with ``M0`` the joint's diagonal inertia at the reference pose (``dof_M0``, armature included),
+i.e. a critically damped response of about ``PD_HZ`` Hz, as strong as the motor allows.
+
+Memory: the controller remembers one position per motor — the last position it set (its default
+at start). ``function_0005`` reports that memory; ``function_0007`` moves relative to it.
+
+Pain: a commanded position outside the motor's range is clipped to the range and the
+:class:`MicroActionExecuted` event has ``pain=True``. The controller does not create rewards.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from mhbp.body import perception
+from mhbp.body._model import Body
+from mhbp.body.microactions import MicroActionSpec, resolve, spec_of, check_params
+from mhbp.config import RunConfig
+from mhbp.errors import BodyError, MicroActionError, did_you_mean
+from mhbp.ids import IdCounter
+from recorders.events import Event, JointStates, MicroActionExecuted, MicroCall, PerceptionRecorded
+
+PD_HZ = 4.0
+"""Natural frequency of the PD loop for torque motors, in Hz."""
+
+log = logging.getLogger("mhbp.body")
+
+
+class Controller:
+    """Drives one body: motors by name, micro-actions, perception, pain, simulation time."""
+
+    def __init__(self, body: Body, config: RunConfig) -> None:
+        self.body, self.config = body, config
+        model, data = body.model, body.data
+        dt = float(config.run.timestep)
+        if not (math.isfinite(dt) and 0.0 < dt <= 0.05):
+            raise BodyError(f"run.timestep {dt!r} is not a usable MuJoCo step", hint="use e.g. 0.002 seconds")
+        model.opt.timestep = dt
+        self._dt = dt
+        self._dt_ns = round(dt * 1e9)
+        self._micro_steps = self._steps_for(config.run.micro_action_seconds, "run.micro_action_seconds")
+        self._steps = 0
+        self.motors: list[str] = [j.name for j in body.joints]
+        self.ranges: dict[str, tuple[float, float]] = {j.name: j.range for j in body.joints}
+        self.defaults: dict[str, float] = {j.name: j.default for j in body.joints}
+        self.sensors: list[str] = list(body.sensors)
+        self._joint = {j.name: j for j in body.joints}
+        self._memory = dict(self.defaults)
+        self._renderer: Any = None
+
+        key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "default")
+        if key >= 0:
+            mujoco.mj_resetDataKeyframe(model, data, key)
+        else:
+            mujoco.mj_resetData(model, data)
+        pd = [j for j in body.joints if j.drive == "pd"]
+        self._pd_act = np.array([j.actuator_id for j in pd], dtype=int)
+        self._pd_q = np.array([j.qposadr for j in pd], dtype=int)
+        self._pd_v = np.array([j.dofadr for j in pd], dtype=int)
+        m0 = model.dof_M0[self._pd_v] if pd else np.zeros(0)
+        w = 2.0 * math.pi * PD_HZ
+        self.pd_kp, self.pd_kd = m0 * w * w, 2.0 * m0 * w
+        self._pd_gear = model.actuator_gear[self._pd_act, 0] if pd else np.zeros(0)
+        lo = np.where(model.actuator_ctrllimited[self._pd_act], model.actuator_ctrlrange[self._pd_act, 0], -np.inf)
+        hi = np.where(model.actuator_ctrllimited[self._pd_act], model.actuator_ctrlrange[self._pd_act, 1], np.inf)
+        self._pd_lo, self._pd_hi = (lo, hi) if pd else (np.zeros(0), np.zeros(0))
+        self._pd_target = np.array([j.default for j in pd], dtype=float)
+        self._pd_index = {j.name: i for i, j in enumerate(pd)}
+        for j in body.joints:
+            self._set_target(j.name, j.default)
+        mujoco.mj_forward(model, data)
+
+    # ------------------------------------------------------------------ reading the body
+
+    @property
+    def time_ns(self) -> int:
+        """Simulation time now, in integer nanoseconds (whole steps × step)."""
+        return self._steps * self._dt_ns
+
+    def remembered(self, motor: str) -> float:
+        """The position the controller remembers for ``motor`` (what function_0005 perceives)."""
+        return self._memory[self._motor(motor, "remembered()").name]
+
+    def measured(self, motor: str) -> float:
+        """The joint's actual position in the simulation."""
+        return float(self.body.data.qpos[self._motor(motor, "measured()").qposadr])
+
+    def joint_states(self) -> JointStates:
+        """Measured positions of every motor, for viewing."""
+        qpos = self.body.data.qpos
+        return JointStates(t_ns=self.time_ns, positions={m: float(qpos[self._joint[m].qposadr]) for m in self.motors})
+
+    def site_position(self, name: str) -> np.ndarray:
+        """World position (x, y, z) of a site now (``right_hand``, ``left_hand``, ``head`` on atlas)."""
+        model, data = self.body.model, self.body.data
+        sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, name)
+        if sid < 0:
+            raise BodyError(f"body '{self.body.name}' has no site '{name}'{did_you_mean(name, self.body.sites)}")
+        mujoco.mj_kinematics(model, data)
+        return np.array(data.site_xpos[sid])
+
+    # ------------------------------------------------------------------ acting
+
+    def validate(self, calls: Sequence[MicroCall]) -> None:
+        """Check a whole macro-action; :class:`MicroActionError` before anything moves."""
+        for index, call in enumerate(calls):
+            self._check(call, index)
+
+    def execute(self, action_id: int, index: int, call: MicroCall,
+                rng: np.random.Generator, ids: IdCounter) -> list[Event]:
+        """Run one call: its effect, then ``run.micro_action_seconds`` of simulation.
+
+        A disabled call does nothing, takes no time and returns no events.
+        """
+        spec = self._check(call, index)
+        if not call.enabled:
+            return []
+        params = resolve(spec, call.params, rng, self.config, f"call {index}: ")
+        t = self.time_ns
+        events: list[Event] = []
+        extra_steps = 0
+
+        def executed(**fields: Any) -> MicroActionExecuted:
+            return MicroActionExecuted(t_ns=t, action_id=action_id, index=index, function=spec.name,
+                                       params=params, direction=spec.direction, **fields)
+
+        def perceive(name: str, value: float, source: str) -> PerceptionRecorded:
+            return PerceptionRecorded(t_ns=t, perception_id=ids.next(), name=name, value=value,
+                                      action_id=action_id, source=source)
+
+        fn = spec.name
+        if fn == "function_0001":
+            log.info("function_0001: %s", params["text"])
+            events.append(executed())
+        elif fn == "function_0002":
+            events.append(self._move(executed, params["motor"], params["position"] * params["multiplier"], True))
+        elif fn == "function_0003":
+            info = self.body.sensors[params["sensor"]]
+            readings = perception.read(self.body, info, self._camera_picture)
+            events.append(executed())
+            events.extend(perceive(n, v, "sensor") for n, v in readings)
+        elif fn == "function_0004":
+            extra_steps = self._steps_for(params["seconds"], "function_0004 seconds")
+            events.append(executed())
+        elif fn == "function_0005":
+            motor = params["motor"]
+            events.append(executed(joint=motor))
+            events.append(perceive(motor, self._memory[motor], "motor"))
+        elif fn == "function_0006":
+            for motor in self.motors:
+                self._set_target(motor, self.defaults[motor])
+                self._memory[motor] = self.defaults[motor]
+            events.append(executed())
+        elif fn == "function_0007":
+            motor = params["motor"]
+            keep = self.config.micro_actions.f0007_keeps_position
+            events.append(self._move(executed, motor, self._memory[motor] + params["delta"], keep))
+            if self.config.micro_actions.f0007_perceives:
+                events.append(perceive(motor, self._memory[motor], "motor"))
+        else:  # a registered spec without an implementation is a programming error
+            raise NotImplementedError(fn)
+        self._run(self._micro_steps + extra_steps)
+        return events
+
+    def advance(self, seconds: float) -> None:
+        """Step the simulation for ``seconds`` (rounded to whole steps) with no action."""
+        self._run(self._steps_for(seconds, "advance() seconds"))
+
+    def close(self) -> None:
+        """Free the camera renderer, if a camera was read."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # ------------------------------------------------------------------ internals
+
+    def _check(self, call: MicroCall, index: int) -> MicroActionSpec:
+        where = f"call {index}: "
+        if not isinstance(call, MicroCall):
+            raise MicroActionError(f"{where}expected a MicroCall, got {type(call).__name__}")
+        if not isinstance(call.function, str):
+            raise MicroActionError(f"{where}function must be a string, got {call.function!r}")
+        spec = spec_of(call.function, where)
+        if not isinstance(call.enabled, bool):
+            raise MicroActionError(f"{where}enabled must be true or false, got {call.enabled!r}")
+        if spec.name not in self.config.micro_actions.enabled:
+            raise MicroActionError(
+                f"{where}{spec.name} is not enabled in this run",
+                hint=f"micro_actions.enabled = {list(self.config.micro_actions.enabled)}",
+            )
+        check_params(spec, call.params, where)
+        allowed = self.config.micro_actions.out_motors if spec.direction == "out" else self.config.micro_actions.in_motors
+        for p in spec.params:
+            value = call.params.get(p.name)
+            if p.role == "motor" and value is not None:
+                self._motor(value, f"{where}{spec.name}.motor")
+                if allowed and value not in allowed:
+                    field = "out_motors" if spec.direction == "out" else "in_motors"
+                    raise MicroActionError(
+                        f"{where}{spec.name} may not use motor '{value}' in this run",
+                        hint=f"micro_actions.{field} = {list(allowed)}",
+                    )
+            if p.role == "sensor" and value is not None and value not in self.body.sensors:
+                raise MicroActionError(
+                    f"{where}{spec.name}.sensor: body '{self.body.name}' has no sensor '{value}'"
+                    f"{did_you_mean(value, self.sensors)}; sensors: {', '.join(self.sensors) or 'none'}"
+                )
+        return spec
+
+    def _motor(self, name: str, where: str):  # noqa: ANN202 - returns JointInfo
+        try:
+            return self._joint[name]
+        except KeyError:
+            raise MicroActionError(
+                f"{where}: body '{self.body.name}' has no motor '{name}'{did_you_mean(name, self.motors)}"
+            ) from None
+
+    def _move(self, executed: Any, motor: str, commanded: float, remember: bool) -> MicroActionExecuted:
+        if not math.isfinite(commanded):
+            raise MicroActionError(f"{motor}: commanded position {commanded!r} is not finite")
+        lo, hi = self.ranges[motor]
+        applied = min(max(commanded, lo), hi)
+        self._set_target(motor, applied)
+        if remember:
+            self._memory[motor] = applied
+        return executed(joint=motor, commanded=float(commanded), applied=float(applied),
+                        pain=bool(commanded < lo or commanded > hi))
+
+    def _set_target(self, motor: str, position: float) -> None:
+        info = self._joint[motor]
+        if info.drive == "position":
+            self.body.data.ctrl[info.actuator_id] = position
+        else:
+            self._pd_target[self._pd_index[motor]] = position
+
+    def _steps_for(self, seconds: float, what: str) -> int:
+        if isinstance(seconds, bool) or not isinstance(seconds, (int, float)) or not math.isfinite(seconds) or seconds < 0:
+            raise BodyError(f"{what} must be a finite number of seconds >= 0, got {seconds!r}")
+        return round(seconds / self._dt)
+
+    def _run(self, steps: int) -> None:
+        model, data = self.body.model, self.body.data
+        if steps <= 0:
+            return
+        if self._pd_act.size == 0:
+            mujoco.mj_step(model, data, steps)
+        else:
+            for _ in range(steps):
+                torque = self.pd_kp * (self._pd_target - data.qpos[self._pd_q]) - self.pd_kd * data.qvel[self._pd_v]
+                data.ctrl[self._pd_act] = np.clip(torque / self._pd_gear, self._pd_lo, self._pd_hi)
+                mujoco.mj_step(model, data)
+        self._steps += steps
+        if not np.all(np.isfinite(data.qpos)):
+            raise BodyError(f"the simulation of body '{self.body.name}' diverged at t={self.time_ns} ns",
+                            hint="lower run.timestep or the actuator gains in the MJCF")
+
+    def _camera_picture(self, camera: str) -> np.ndarray:
+        from mhbp.body.render import OffscreenRenderer
+
+        if self._renderer is None:
+            h, w = perception.CAMERA_SIZE
+            self._renderer = OffscreenRenderer(self.body.model, w, h)
+        mujoco.mj_forward(self.body.model, self.body.data)
+        return self._renderer.render(self.body.data, camera)

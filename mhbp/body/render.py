@@ -1,0 +1,124 @@
+"""Offscreen pictures of a body: for ``mhbp body render`` and for reading the eye cameras.
+
+No display is needed: the GL context is OSMesa (Debian ``libosmesa6``) or EGL, chosen by
+``MUJOCO_GL`` (``osmesa`` / ``egl``) or, when unset, the first of the two that works. Without
+any offscreen GL the first render raises one :class:`BodyError` saying what to install.
+"""
+
+from __future__ import annotations
+
+import os
+import struct
+import zlib
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from mhbp.errors import BodyError
+
+_BACKENDS = ("osmesa", "egl")
+
+
+def _gl_context(width: int, height: int):  # noqa: ANN202 - mujoco's GLContext classes share no base
+    wanted = os.environ.get("MUJOCO_GL", "").strip().lower()
+    order = (wanted,) if wanted in _BACKENDS else _BACKENDS
+    problems = []
+    for backend in order:
+        try:
+            if backend == "osmesa":
+                os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
+                from mujoco.osmesa import GLContext
+            else:
+                os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+                from mujoco.egl import GLContext
+            ctx = GLContext(width, height)
+            ctx.make_current()
+            return ctx
+        except Exception as exc:  # noqa: BLE001 - any failure means "this backend is unusable"
+            problems.append(f"{backend}: {type(exc).__name__}: {exc}")
+    raise BodyError(
+        "no offscreen OpenGL for rendering (" + "; ".join(problems) + ")",
+        hint="install Debian's libosmesa6 (apt-get install -y libosmesa6) and set MUJOCO_GL=osmesa, or use MUJOCO_GL=egl",
+    )
+
+
+class OffscreenRenderer:
+    """Renders RGB pictures of a model's state into numpy arrays (rows top to bottom)."""
+
+    def __init__(self, model: mujoco.MjModel, width: int, height: int) -> None:
+        max_w, max_h = model.vis.global_.offwidth, model.vis.global_.offheight
+        if width > max_w or height > max_h:
+            raise BodyError(
+                f"picture {width}x{height} is larger than the model's offscreen buffer {max_w}x{max_h}",
+                hint="ask for a smaller --width/--height, or raise <visual><global offwidth offheight> in the MJCF",
+            )
+        self.model, self.width, self.height = model, width, height
+        self._ctx = _gl_context(width, height)
+        self._con = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_100)
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._con)
+        self._scene = mujoco.MjvScene(model, maxgeom=2000)
+        self._opt = mujoco.MjvOption()
+        self._opt.flags[mujoco.mjtVisFlag.mjVIS_RANGEFINDER] = 0  # rays would show in the eye cameras
+        self._pert = mujoco.MjvPerturb()
+        self._rect = mujoco.MjrRect(0, 0, width, height)
+
+    def render(self, data: mujoco.MjData, camera: str | mujoco.MjvCamera) -> np.ndarray:
+        """An ``(height, width, 3)`` uint8 picture from a named model camera or a free camera."""
+        self._ctx.make_current()
+        if isinstance(camera, str):
+            cam = mujoco.MjvCamera()
+            cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
+            cam.fixedcamid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
+            if cam.fixedcamid < 0:
+                raise BodyError(f"the model has no camera '{camera}'")
+        else:
+            cam = camera
+        mujoco.mjv_updateScene(self.model, data, self._opt, self._pert, cam, mujoco.mjtCatBit.mjCAT_ALL, self._scene)
+        mujoco.mjr_render(self._rect, self._scene, self._con)
+        rgb = np.empty((self.height, self.width, 3), dtype=np.uint8)
+        mujoco.mjr_readPixels(rgb, None, self._rect, self._con)
+        return np.flipud(rgb).copy()
+
+    def close(self) -> None:
+        if self._ctx is not None:
+            self._con.free()
+            self._ctx.free()
+            self._ctx = None
+
+    def __enter__(self) -> OffscreenRenderer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def overview_camera(model: mujoco.MjModel, data: mujoco.MjData, root_body: int = 1) -> mujoco.MjvCamera:
+    """A free camera looking at the whole body from the front-left, slightly above."""
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+    body = min(root_body, model.nbody - 1)
+    cam.lookat[:] = data.subtree_com[body] if model.nbody > 1 else model.stat.center
+    cam.distance = 1.6 * float(model.stat.extent)
+    cam.azimuth = 150.0
+    cam.elevation = -12.0
+    return cam
+
+
+def png_bytes(rgb: np.ndarray) -> bytes:
+    """Encode an ``(h, w, 3)`` uint8 array as a PNG file."""
+    height, width, _ = rgb.shape
+    raw = b"".join(b"\x00" + rgb[row].tobytes() for row in range(height))
+
+    def chunk(tag: bytes, payload: bytes) -> bytes:
+        return struct.pack(">I", len(payload)) + tag + payload + struct.pack(">I", zlib.crc32(tag + payload))
+
+    header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b"")
+
+
+def write_png(path: Path, rgb: np.ndarray) -> None:
+    """Write atomically: a temporary file renamed into place, so no partial picture is left."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_bytes(png_bytes(rgb))
+    os.replace(tmp, path)
