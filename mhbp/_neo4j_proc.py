@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import errno
 import os
+import re
 import signal
 import socket
 import time
@@ -95,14 +96,17 @@ def terminate(pid: int, home: Path, timeout: float) -> bool:
     return False
 
 
+_ERROR_LINE = re.compile(r"ERROR|Error|Exception|Caused by:|Invalid|Unrecognized|[Cc]ould not|[Ff]ailed")
+
+
 def last_error(log: Path, limit: int = 400) -> str:
-    """The most telling error line at the end of a server log, or ``""``."""
+    """The most telling error at the end of a server log (the root cause if there is one), or ``""``."""
     try:
         lines = log.read_text(errors="replace").splitlines()[-400:]
     except OSError:
         return ""
-    for marker in ("Caused by:", "ERROR", "Error:", "Exception"):
-        found = [line.strip() for line in lines if marker in line]
-        if found:
-            return found[-1][:limit]
-    return ""
+    found = [line.strip() for line in lines if _ERROR_LINE.search(line)]
+    causes = [line for line in found if line.startswith("Caused by:")]
+    if causes:
+        return causes[-1][:limit]
+    return " | ".join(found[-2:])[:limit]

@@ -280,7 +280,9 @@ def _spawn(cfg: ServerConfig, java: Path, install: Install) -> subprocess.Popen:
         f"--config-dir={cfg.conf_dir}",
         "--console-mode",
     ]
-    with open(cfg.console_log, "ab") as log:
+    if cfg.console_log.exists():  # keep the previous start's output, so errors read are this start's
+        cfg.console_log.replace(cfg.console_log.with_name("console.previous.log"))
+    with open(cfg.console_log, "wb") as log:
         return subprocess.Popen(
             cmd, env=_neo4j_env(cfg), cwd=cfg.home, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
             start_new_session=True,  # survives the mhbp process and its terminal

@@ -1,0 +1,3 @@
+// Delete the probe nodes of one run (tests of `mhbp db`).
+MATCH (p:MhbpProbe {run: $run})
+DELETE p
