@@ -1,0 +1,107 @@
+"""Offline projection: a log file fed through one or more projectors, with a progress bar.
+
+The log is read twice. The first pass decodes every event (and checks the header and the graph
+options), so a log of an unknown schema version or with a bad event is refused before anything
+is written. The second pass feeds the projectors; each skips what its tracking position says is
+already applied, so projecting again after a crash resumes, and projecting a complete projection
+again does nothing.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from recorders.events import Event
+from recorders.reader import LogStatus, open_log
+
+from projections.base import Projector, check_header, graph_options
+
+
+@dataclass(frozen=True)
+class ProjectionResult:
+    run_id: str
+    status: LogStatus
+    last_index: int
+    """Index of the log's last whole event."""
+    before: dict[str, int | None]
+    """Projector name → its position before this pass (None: never projected)."""
+    fed: int
+    """Events handed to at least one projector in this pass."""
+
+    @property
+    def already_complete(self) -> bool:
+        return all(p is not None and p >= self.last_index for p in self.before.values())
+
+
+def project_log(
+    path: Path,
+    projectors: dict[str, Projector],
+    *,
+    progress: bool = False,
+    on_event: Callable[[int, Event], None] | None = None,
+) -> ProjectionResult:
+    """Project the log at ``path`` into every projector; returns what was done."""
+    reader = open_log(Path(path))
+    header = reader.header
+    where = f"{path}: run header"
+    check_header(header, where)
+    graph_options(header.config, where)
+    status = reader.status()
+    with _Bar(progress) as bar:
+        task = bar.add("checking", status.count)
+        last_index = -1
+        for index, _ in reader.indexed():  # decode everything before writing anything
+            last_index = index
+            bar.advance(task)
+        before = {name: p.position(header.run_id) for name, p in projectors.items()}
+        result = ProjectionResult(header.run_id, status, last_index, before, 0)
+        if result.already_complete:
+            return result
+        start = min(-1 if p is None else p for p in before.values())
+        task = bar.add("projecting", last_index - start)
+        fed = 0
+        for index, event in reader.indexed():
+            if index == 0 or index > start:
+                for projector in projectors.values():
+                    projector.process_event(index, event)
+                if index > start:
+                    fed += 1
+                    bar.advance(task)
+            if on_event is not None:
+                on_event(index, event)
+        for projector in projectors.values():
+            projector.flush()
+    return ProjectionResult(header.run_id, status, last_index, before, fed)
+
+
+class _Bar:
+    """A rich progress bar on stderr, or nothing."""
+
+    def __init__(self, enabled: bool) -> None:
+        self._progress = None
+        if enabled:
+            from rich.console import Console
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+            self._progress = Progress(
+                TextColumn("{task.description:>10}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
+                console=Console(stderr=True), transient=True,
+            )
+
+    def __enter__(self) -> _Bar:
+        if self._progress is not None:
+            self._progress.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._progress is not None:
+            self._progress.stop()
+
+    def add(self, name: str, total: int) -> int:
+        return -1 if self._progress is None else self._progress.add_task(name, total=total)
+
+    def advance(self, task: int) -> None:
+        if self._progress is not None:
+            self._progress.advance(task)
