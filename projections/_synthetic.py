@@ -125,3 +125,20 @@ def events(run_id: str, n_events: int, seed: int = 1, *, disorder: float = 0.0, 
             yield ev
     if ended:
         yield RunEnded(t_ns=t, reason="completed")
+
+
+def write_log(path: Any, stream: Iterator[Event]) -> Any:
+    """Write a stream from :func:`events` to a real MCAP log (closed with its RunEnded if it has one)."""
+    from recorders.writer import LogWriter
+
+    items = iter(stream)
+    head = next(items)
+    last: Event | None = None
+    with LogWriter(path, head) as writer:
+        for ev in items:
+            if isinstance(ev, RunEnded):
+                last = ev
+                break
+            writer.write(ev)
+        writer.close(last)
+    return path
