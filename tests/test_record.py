@@ -1,0 +1,129 @@
+"""``mhbp record`` end to end: real MuJoCo, real Neo4j, real MCAP files (short runs)."""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import signal
+from collections import Counter
+from pathlib import Path
+
+import pytest
+
+from mhbp.recording import partial_path, project_events_as, record, resolve_config
+from projections.fingerprint import graph_drop, graph_fingerprint
+from recorders.events import DecisionMade, FeedbackGiven, MacroActionCreated, MicroActionExecuted, RunEnded
+from recorders.reader import read_events
+
+
+@pytest.fixture()
+def cleanup(neo4j_driver, neo4j_settings):
+    """Run ids to drop from the shared database after the test."""
+    ids: list[str] = []
+    yield ids
+    for run in ids:
+        graph_drop(neo4j_driver, neo4j_settings.database, run)
+
+
+def _record(config, seed, out: Path, driver, settings, cleanup, **kw):
+    result = record(config, seed, out=out, driver=driver, database=settings.database, **kw)
+    cleanup.append(result.header.run_id)
+    return result
+
+
+def test_baseline_every_engine_acted(tmp_path, neo4j_driver, neo4j_settings, cleanup) -> None:
+    config = resolve_config("baseline", sim_seconds=30, tutor="scripted")
+    out = tmp_path / "baseline.mcap"
+    result = _record(config, 1, out, neo4j_driver, neo4j_settings, cleanup)
+    assert result.completed and out.is_file() and not partial_path(out).exists()
+    events, status = read_events(out)
+    assert status.complete and isinstance(events[-1], RunEnded) and events[-1].reason == "completed"
+    engines = Counter(e.engine for e in events if isinstance(e, MacroActionCreated))
+    assert engines["babbling"] > 0 and engines["brainstorm"] > 0
+    assert any(isinstance(e, FeedbackGiven) for e in events), "the Understanding Engine gave feedback"
+    assert sum(isinstance(e, DecisionMade) for e in events) >= 25, "a Decision cycle every simulated second"
+    assert result.stats.engines_acted() >= {"babbling", "brainstorm", "understanding", "decision"}
+    assert result.stats.events == len(events)
+    assert events[-1].t_ns >= 30 * 10**9
+    times = [e.t_ns for e in events]
+    assert times == sorted(times)
+    # the header run id is derived from the inputs
+    assert result.header.run_id.startswith("baseline-s1-")
+
+
+def test_live_graph_equals_offline_projection(tmp_path, neo4j_driver, neo4j_settings, cleanup) -> None:
+    config = resolve_config("experiment-11", sim_seconds=20)
+    out = tmp_path / "e11.mcap"
+    result = _record(config, 2, out, neo4j_driver, neo4j_settings, cleanup)
+    events, status = read_events(out)
+    assert status.complete
+    assert result.stats.outcomes["decide"] > 0, "plans were followed, so decision copies are in the graph"
+    live = graph_fingerprint(neo4j_driver, neo4j_settings.database, result.header.run_id)
+    offline_id = result.header.run_id + "-offline"
+    cleanup.append(offline_id)
+    project_events_as(neo4j_driver, neo4j_settings.database, events, offline_id)
+    assert graph_fingerprint(neo4j_driver, neo4j_settings.database, offline_id) == live
+    # and a log cut short projects to a different graph, so the equality means something
+    project_events_as(neo4j_driver, neo4j_settings.database, events[: len(events) // 2], offline_id)
+    assert graph_fingerprint(neo4j_driver, neo4j_settings.database, offline_id) != live
+
+
+def test_rerecording_the_same_run_starts_from_a_clean_graph(tmp_path, neo4j_driver, neo4j_settings, cleanup) -> None:
+    config = resolve_config("baseline", sim_seconds=8)
+    first = _record(config, 4, tmp_path / "a.mcap", neo4j_driver, neo4j_settings, cleanup)
+    fp = graph_fingerprint(neo4j_driver, neo4j_settings.database, first.header.run_id)
+    second = _record(config, 4, tmp_path / "a.mcap", neo4j_driver, neo4j_settings, cleanup)
+    assert second.header.run_id == first.header.run_id
+    assert graph_fingerprint(neo4j_driver, neo4j_settings.database, second.header.run_id) == fp
+
+
+def test_ctrl_c_ends_the_run_with_a_complete_log(tmp_path, neo4j_driver, neo4j_settings, cleanup) -> None:
+    config = resolve_config("baseline", sim_seconds=60)
+    out = tmp_path / "int.mcap"
+    sent = []
+
+    def on_step(stats) -> None:
+        if stats.sim_ns >= 3 * 10**9 and not sent:
+            sent.append(True)
+            os.kill(os.getpid(), signal.SIGINT)
+
+    result = _record(config, 1, out, neo4j_driver, neo4j_settings, cleanup, on_step=on_step)
+    assert not result.completed and result.stats.ended == "interrupted"
+    events, status = read_events(out)
+    assert status.complete and events[-1].reason == "interrupted"
+    assert 3 * 10**9 <= events[-1].t_ns < 5 * 10**9
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler, "the handler is restored"
+
+
+def test_a_crash_leaves_a_readable_partial_and_keeps_the_old_log(tmp_path, neo4j_driver, neo4j_settings, cleanup) -> None:
+    config = resolve_config("baseline", sim_seconds=60)
+    out = tmp_path / "crash.mcap"
+    out.write_bytes(b"the previous log")
+
+    def on_step(stats) -> None:
+        if stats.sim_ns >= 4 * 10**9:
+            raise RuntimeError("injected fault")
+
+    with pytest.raises(RuntimeError, match="injected fault"):
+        record(config, 1, out=out, driver=neo4j_driver, database=neo4j_settings.database, on_step=on_step,
+               on_start=lambda header, partial: cleanup.append(header.run_id))
+    assert cleanup, "the run started"
+    assert out.read_bytes() == b"the previous log"
+    events, status = read_events(partial_path(out))
+    assert isinstance(events[-1], RunEnded) and events[-1].reason.startswith("error: RuntimeError: injected fault")
+    assert any(isinstance(e, MicroActionExecuted) for e in events)
+
+
+def test_bad_inputs_are_refused_before_anything_is_written(tmp_path) -> None:
+    from mhbp.errors import ConfigError, LogError
+
+    with pytest.raises(ConfigError, match="--sim-seconds"):
+        resolve_config("baseline", sim_seconds=-1)
+    with pytest.raises(ConfigError, match="did you mean 'human'"):
+        resolve_config("baseline", tutor="humann")
+    with pytest.raises(ConfigError, match="--seed"):
+        record(resolve_config("baseline"), -3, out=tmp_path / "x.mcap")
+    with pytest.raises(LogError, match="does not exist"):
+        record(resolve_config("baseline"), 1, out=tmp_path / "missing" / "x.mcap")
+    assert list(tmp_path.iterdir()) == []
+    assert dataclasses.replace(resolve_config("baseline", sim_seconds=5)).run.sim_seconds == 5
