@@ -137,3 +137,14 @@ def test_diff_lists_key_old_new() -> None:
     assert ("pain.painless_reward", 0.0, 0.5) in diff
     assert ("decision.max_hops", 50, 10) in diff
     assert len(diff) == 2
+
+
+def test_experiment_10_motors_are_the_bodys_right_arm() -> None:
+    """Every configured motor exists in the shipped body, and every right-arm motor is configured."""
+    from mhbp.body import load_body
+
+    body = load_body("atlas")
+    right_arm = {j.name for j in body.joints if j.name.startswith("RArm")}
+    assert right_arm >= RIGHT_ARM
+    ma = load_config("experiment-10").micro_actions
+    assert set(ma.out_motors) == right_arm == set(ma.in_motors)
