@@ -24,8 +24,6 @@ RETURN st.id AS start, st.rank AS rank, steps, value, rewards,
        [n IN ns | CASE WHEN n:State THEN 'State' ELSE 'Reward' END] AS kinds,
        [n IN ns | n.t_ns] AS times,
        [n IN ns | coalesce(n.action_ids, [])] AS action_lists,
-       [n IN ns | coalesce(n.names, [])] AS name_lists,
-       [n IN ns | coalesce(n.values, [])] AS value_lists,
        [n IN ns | n.action_id] AS reward_actions
 ORDER BY value DESC, rank ASC, steps ASC, node_ids ASC
 LIMIT $max_paths

@@ -57,13 +57,12 @@ def test_path_value_and_choice():
 
 
 def test_plan_steps_add_the_closing_action_that_earned_the_reward():
-    row = {"kinds": ["State", "Reward", "State", "Reward"], "name_lists": [[], [], ["A"], []],
-           "value_lists": [[], [], [2.0], []], "action_lists": [[], [], [11], []], "times": [0, 1, 2, 30],
-           "reward_actions": [None, 11, None, None]}
-    nxt = _paths.NextState(40, {"A": 3.0}, (12, 13))
+    row = {"kinds": ["State", "Reward", "State", "Reward"], "node_ids": [1, 2, 3, 4],
+           "action_lists": [[], [], [11], []], "times": [0, 1, 2, 30], "reward_actions": [None, 11, None, None]}
+    nxt = _paths.NextState(40, (12, 13))
     steps = _paths.plan_steps(row, nxt, {12: 25, 13: 35})
-    assert steps == [(11, {"A": 2.0}), (12, {"A": 3.0})]  # 13 was created after the reward
-    assert _paths.plan_steps(row | {"reward_actions": [None, 11, None, 14]}, None, {}) == [(11, {"A": 2.0}), (14, {})]
+    assert steps == [(11, 3), (12, 40)]  # 13 was created after the reward
+    assert _paths.plan_steps(row | {"reward_actions": [None, 11, None, 14]}, None, {}) == [(11, 3), (14, None)]
 
 
 def test_parse_calls_refuses_malformed_json():

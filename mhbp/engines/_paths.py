@@ -26,8 +26,11 @@ class NextState:
     """The first State after a path's final Reward."""
 
     id: int
-    values: dict[str, float]
     action_ids: tuple[int, ...]
+
+
+Step = tuple[int, "int | None"]
+"""``(original action id, id of the State that followed it in the past, or None)``."""
 
 
 def path_value(rewards: Sequence[float], steps: int, cost_per_step: float) -> float:
@@ -43,38 +46,33 @@ def state_values(names: Sequence[str], values: Sequence[float]) -> dict[str, flo
     return {str(n): float(v) for n, v in zip(names, values, strict=True)}
 
 
-def plan_steps(
-    row: Mapping[str, Any],
-    next_state: NextState | None,
-    action_times: Mapping[int, int],
-) -> list[tuple[int, dict[str, float]]]:
-    """``[(original action id, expected state values)]`` for one path row of ``decision_paths``."""
-    steps: list[tuple[int, dict[str, float]]] = []
+def plan_steps(row: Mapping[str, Any], next_state: NextState | None, action_times: Mapping[int, int]) -> list[Step]:
+    """The :data:`Step` list of one path row of ``decision_paths`` (see the module text)."""
+    steps: list[Step] = []
     seen: set[int] = set()
     kinds = row["kinds"]
     for i in range(1, len(kinds)):
         if kinds[i] != "State":
             continue
-        expected = state_values(row["name_lists"][i], row["value_lists"][i])
         for action in row["action_lists"][i]:
             if action not in seen:
                 seen.add(action)
-                steps.append((int(action), expected))
+                steps.append((int(action), int(row["node_ids"][i])))
     end_time = row["times"][-1]
     if next_state is not None:
         for action in next_state.action_ids:
             created = action_times.get(action)
             if action not in seen and created is not None and created <= end_time:
                 seen.add(action)
-                steps.append((action, dict(next_state.values)))
+                steps.append((action, next_state.id))
     else:
         own = row["reward_actions"][-1]
         if own is not None and own not in seen:
-            steps.append((int(own), {}))
+            steps.append((int(own), None))
     return steps
 
 
-def candidate(row: Mapping[str, Any], steps: Sequence[tuple[int, dict[str, float]]], cost_per_step: float) -> CandidatePath:
+def candidate(row: Mapping[str, Any], steps: Sequence[Step], cost_per_step: float) -> CandidatePath:
     """The :class:`CandidatePath` of one path row, valued in Python."""
     rewards = tuple(float(v) for v in row["rewards"])
     return CandidatePath(

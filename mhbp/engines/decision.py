@@ -157,7 +157,7 @@ class DecisionEngine:
 
     # ------------------------------------------------------------------ getPathsToRewards / calculatePathValue
 
-    def _candidates(self, similar: list[int]) -> tuple[list[CandidatePath], list[list[tuple[int, dict[str, float]]]]]:
+    def _candidates(self, similar: list[int]) -> tuple[list[CandidatePath], list[list[_paths.Step]]]:
         if not similar:
             return [], []
         rows = self.ctx.graph.query(
@@ -175,14 +175,9 @@ class DecisionEngine:
         key_of = {(p["t_ns"], p["id"]): p["key"] for p in points}
         nexts: dict[int, _paths.NextState] = {}
         for r in self.ctx.graph.query("decision_states_after", points=points):
-            nexts[int(r["key"])] = _paths.NextState(
-                int(r["id"]), _paths.state_values(r["names"] or [], r["values"] or []),
-                tuple(int(a) for a in (r["action_ids"] or [])),
-            )
-        wanted = sorted({int(a) for r in rows for lst in r["action_lists"] for a in lst}
-                        | {a for n in nexts.values() for a in n.action_ids})
-        self._actions = {int(a["id"]): a for a in self.ctx.graph.query("decision_actions", ids=wanted)}
-        times = {a: int(row["t_ns"]) for a, row in self._actions.items()}
+            nexts[int(r["key"])] = _paths.NextState(int(r["id"]), tuple(int(a) for a in (r["action_ids"] or [])))
+        closing = sorted({a for n in nexts.values() for a in n.action_ids})
+        times = {int(r["id"]): int(r["t_ns"]) for r in self.ctx.graph.query("decision_action_times", ids=closing)}
         built = []
         for r in rows:
             nxt = nexts.get(key_of[(r["times"][-1], r["node_ids"][-1])])
@@ -193,15 +188,18 @@ class DecisionEngine:
 
     # ------------------------------------------------------------------ the plan
 
-    def _plan(self, now_ns: int, steps: list[tuple[int, dict[str, float]]]) -> tuple[list[PlanStep], list[Event]]:
-        missing = [a for a, _ in steps if a not in self._actions]
-        if missing:
-            extra = self.ctx.graph.query("decision_actions", ids=sorted(missing))
-            self._actions.update({int(a["id"]): a for a in extra})
+    def _plan(self, now_ns: int, steps: list[_paths.Step]) -> tuple[list[PlanStep], list[Event]]:
+        state_ids = sorted({s for _, s in steps if s is not None})
+        expected_of = {
+            int(r["id"]): _paths.state_values(r["names"] or [], r["values"] or [])
+            for r in self.ctx.graph.query("decision_state_values", ids=state_ids)
+        }
+        actions = {int(a["id"]): a for a in self.ctx.graph.query("decision_actions", ids=sorted({a for a, _ in steps}))}
         plan: list[PlanStep] = []
         events: list[Event] = []
-        for original, expected in steps:
-            row = self._actions.get(original)
+        for original, after in steps:
+            expected = expected_of.get(after, {}) if after is not None else {}
+            row = actions.get(original)
             if row is None:
                 raise GraphError(
                     f"run {self.ctx.graph.run_id}: the chosen path replays macro-action {original}, "
