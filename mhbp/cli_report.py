@@ -1,9 +1,34 @@
-"""CLI commands of this area (placeholder until the area's issue lands)."""
+"""``mhbp report``: the experiments side by side (table, thesis comparison, plots)."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import typer
+
+from mhbp.report import DEFAULT_OUT, default_logs, write_report
+
+
+def report(
+    logs: list[Path] = typer.Argument(
+        None,
+        help=(
+            "Runs to compare: .mcap logs (projected into Parquet tables on the fly) or folders of "
+            "Parquet tables written by `mhbp project --tables`. Default: data/logs/experiment-*.mcap."
+        ),
+        show_default=False,
+    ),
+    out: Path = typer.Option(DEFAULT_OUT, "-o", "--out", help="Folder for report.md, report.csv and the PNG plots."),
+) -> None:
+    """Compare experiments: a table of per-run figures, what the thesis reported next to what
+    each run shows, and plots of rewards, pain, outcomes, similar states and path values."""
+    inputs = list(logs) if logs else default_logs()
+    result = write_report(inputs, out)
+    typer.echo(f"report on {len(result.figures)} run(s) written to {result.out_dir}/")
+    for path in (result.markdown, result.csv, *result.plots):
+        typer.echo(f"  {path.name}")
 
 
 def register(app: typer.Typer) -> None:
-    """Add this area's commands to the root app."""
+    """Add ``mhbp report`` to the root app."""
+    app.command("report")(report)
