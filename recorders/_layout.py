@@ -14,9 +14,11 @@ from dataclasses import dataclass, field
 from mcap.opcode import Opcode
 from mcap.records import Chunk, Header, Message, Metadata
 
+from mhbp.errors import LogCorruptError
 from recorders import _format as fmt
 from recorders._mcap_io import (
     MAGIC,
+    NOT_A_LOG,
     RECORD_HEAD,
     Incomplete,
     Source,
@@ -46,20 +48,26 @@ class Layout:
     """Kind and JSON bytes of the last event (to tell how the run ended)."""
     stopped: str = ""
     """For a truncated file: why the scan stopped."""
+    end: int = 0
+    """Byte offset where the readable data section ends."""
 
 
 def locate(src: Source, *, scan: bool = False) -> Layout:
-    """Find the chunks of ``src``; ``scan=True`` ignores any summary and scans linearly."""
+    """Find the chunks of ``src``.
+
+    ``scan=True`` (salvage, for recovery) ignores any summary, scans linearly and stops at
+    the first damaged record instead of failing, keeping the whole chunks before it.
+    """
     if src.size < len(MAGIC) or src.read_at(0, len(MAGIC)) != MAGIC:
         if src.size < len(MAGIC) and MAGIC.startswith(src.read_at(0, src.size)):
-            raise src.corrupt(src.size, "the file ends inside the MCAP magic: no run header was written")
-        raise src.corrupt(0, "bad magic: not an MCAP file")
+            raise src.corrupt(src.size, "the file ends inside the MCAP magic: no run header was written", NOT_A_LOG)
+        raise src.corrupt(0, "bad magic, this is not an MCAP file", NOT_A_LOG)
     complete = (
         not scan
         and src.size >= 2 * len(MAGIC) + _FOOTER_LEN + _DATA_END_LEN
         and src.read_at(src.size - len(MAGIC), len(MAGIC)) == MAGIC
     )
-    return _from_summary(src) if complete else _by_scan(src)
+    return _from_summary(src) if complete else _by_scan(src, forced=scan)
 
 
 def _check_header(src: Source) -> int:
@@ -71,7 +79,7 @@ def _check_header(src: Source) -> int:
         raise src.corrupt(len(MAGIC), f"expected the MCAP header record, found {opcode_name(opcode)}")
     assert isinstance(header, Header)
     if header.profile != fmt.PROFILE:
-        raise src.corrupt(len(MAGIC), f"MCAP profile is {header.profile!r}, not {fmt.PROFILE!r}: not an mHBP log")
+        raise src.corrupt(len(MAGIC), f"MCAP profile is {header.profile!r}, not {fmt.PROFILE!r}: not an mHBP log", NOT_A_LOG)
     return after
 
 
@@ -85,7 +93,7 @@ class _Chunks:
 
     def add(self, offset: int, chunk: Chunk) -> None:
         lay = self.layout
-        for opcode, record in chunk_records(self.src, offset, chunk):
+        for opcode, record in list(chunk_records(self.src, offset, chunk)):  # all checked before any counts
             if opcode == Opcode.CHANNEL:
                 self.kinds_by_channel[record.id] = fmt.channel_kind(record.topic, record.metadata)
             elif opcode == Opcode.MESSAGE:
@@ -100,28 +108,42 @@ class _Chunks:
         lay.chunks.append(offset)
 
 
-def _by_scan(src: Source) -> Layout:
+def _by_scan(src: Source, *, forced: bool, until: int | None = None) -> Layout:
+    """Linear scan; ``until`` = the data-end offset of a complete file whose every record must be whole."""
     layout = Layout(complete=False)
     walker = _Chunks(src, layout)
     pos = _check_header(src)
+    limit = src.size if until is None else until
     layout.stopped = f"the file ends at byte {src.size} without a footer"
-    while pos < src.size:
+    while pos < limit:
         try:
-            opcode, record, after = read_record(src, pos, src.size)
+            opcode, record, after = read_record(src, pos, limit)
+            if opcode == Opcode.CHUNK:
+                walker.add(pos, record)
+            elif opcode == Opcode.METADATA:
+                assert isinstance(record, Metadata)
+                layout.metadata[record.name] = record.metadata
+            elif opcode == Opcode.DATA_END:
+                layout.stopped = (
+                    f"the data section ends at byte {pos}; the summary after it was not read"
+                    if forced
+                    else f"the data section ends at byte {pos} but the summary and footer are missing"
+                )
+                break
+            elif opcode != Opcode.MESSAGE_INDEX:
+                raise src.corrupt(pos, f"unexpected {opcode_name(opcode)} record in the data section")
         except Incomplete as cut:
+            if until is not None:
+                raise src.corrupt(cut.offset, cut.what) from None
             layout.stopped = f"the file ends inside a record at byte {cut.offset} (writer killed?)"
             break
-        if opcode == Opcode.CHUNK:
-            walker.add(pos, record)
-        elif opcode == Opcode.METADATA:
-            assert isinstance(record, Metadata)
-            layout.metadata[record.name] = record.metadata
-        elif opcode == Opcode.DATA_END:
-            layout.stopped = f"the data section ends at byte {pos} but the summary and footer are missing"
+        except LogCorruptError as exc:
+            if not forced:
+                raise
+            layout.stopped = f"reading stopped at damage: {exc.message}"
             break
-        elif opcode != Opcode.MESSAGE_INDEX:
-            raise src.corrupt(pos, f"unexpected {opcode_name(opcode)} record in the data section")
         pos = after
+    layout.end = pos
     return layout
 
 
@@ -137,16 +159,22 @@ def _from_summary(src: Source) -> Layout:
         raise src.corrupt(footer_at, f"footer points to a summary at byte {start}, outside the file's body")
     if offsets_at and not start <= offsets_at <= footer_at:
         raise src.corrupt(footer_at, f"footer points to summary offsets at byte {offsets_at}, outside the summary")
-    crc = src.crc32(start, footer_at + RECORD_HEAD + 16)
+    # a stored CRC of 0 means "not computed" (MCAP spec); mHBP's writer always computes them
+    crc = src.crc32(start, footer_at + RECORD_HEAD + 16) if footer.summary_crc else 0
     if crc != footer.summary_crc:
         raise src.corrupt(start, f"bad summary CRC (stored 0x{footer.summary_crc:08x}, computed 0x{crc:08x})")
     data_end = start - _DATA_END_LEN
     opcode, end_record, _ = _whole(src, data_end, start)
     if opcode != Opcode.DATA_END:
         raise src.corrupt(data_end, f"expected the data-end record, found {opcode_name(opcode)}")
-    crc = src.crc32(0, data_end)
+    crc = src.crc32(0, data_end) if end_record.data_section_crc else 0
     if crc != end_record.data_section_crc:
-        raise src.corrupt(data_end, f"bad data section CRC (stored 0x{end_record.data_section_crc:08x}, computed 0x{crc:08x})")
+        _by_scan(src, forced=False, until=data_end)  # raises naming the damaged record, if it can tell
+        raise src.corrupt(
+            data_end,
+            f"bad data section CRC (stored 0x{end_record.data_section_crc:08x}, computed 0x{crc:08x}); "
+            "the chunks are intact, so the damage is in an index or metadata record",
+        )
 
     channels: dict[int, str] = {}
     statistics = None
@@ -186,6 +214,7 @@ def _from_summary(src: Source) -> Layout:
             raise src.corrupt(offset, "metadata index points at something that is not a metadata record")
         layout.metadata[record.name] = record.metadata
 
+    layout.end = data_end
     layout.message_count = statistics.message_count
     layout.last_t_ns = statistics.message_end_time
     for channel_id, count in sorted(statistics.channel_message_counts.items()):

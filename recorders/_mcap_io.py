@@ -44,8 +44,11 @@ RECORD_HEAD = 9
 """Opcode (1 byte) + record length (8 bytes)."""
 MAX_CHUNK_BYTES = 64 * 1024 * 1024
 """Largest uncompressed chunk this reader accepts; the writer's chunks stay far below it."""
+DAMAGED = "the file is damaged; `mhbp log recover IN OUT` keeps the chunks before the damage"
+NOT_A_LOG = "give an .mcap log written by `mhbp record`"
 MESSAGE_HEAD = 22
 """Channel id, sequence, log time and publish time before a message's data."""
+_MESSAGE = struct.Struct("<HIQQ")
 
 _PARSERS: dict[int, Any] = {
     Opcode.HEADER: Header.read,
@@ -88,12 +91,9 @@ class Source:
         self._file = open(path, "rb")  # noqa: SIM115 - closed by close()/__exit__
         self.size = self._file.seek(0, io.SEEK_END)
 
-    def corrupt(self, offset: int, what: str) -> LogCorruptError:
+    def corrupt(self, offset: int, what: str, hint: str = DAMAGED) -> LogCorruptError:
         """The error for bad bytes at ``offset``."""
-        return LogCorruptError(
-            f"{self.path}: {what} at byte {offset}",
-            hint="the file is damaged or not an mHBP log; `mhbp log recover` keeps what is readable",
-        )
+        return LogCorruptError(f"{self.path}, byte {offset}: {what}", hint=hint)
 
     def read_at(self, offset: int, length: int) -> bytes:
         """Exactly ``length`` bytes at ``offset``; :class:`Incomplete` if the file is shorter."""
@@ -158,7 +158,7 @@ def parse(src: Source, offset: int, opcode: int, body: bytes) -> Any:
         elif opcode in _PARSERS:
             record = _PARSERS[opcode](stream)
         else:
-            raise src.corrupt(offset, f"{opcode_name(opcode)} record (not written by mHBP)")
+            raise src.corrupt(offset, f"{opcode_name(opcode)} record (not written by mHBP)", NOT_A_LOG)
     except (EndOfFile, struct.error):
         raise src.corrupt(offset, f"{opcode_name(opcode)} record is cut short or has a bad length field") from None
     except UnicodeDecodeError:
@@ -194,7 +194,7 @@ def chunk_records(src: Source, offset: int, chunk: Chunk) -> Iterator[tuple[int,
         raise src.corrupt(offset, f"chunk uses compression {chunk.compression!r} (mHBP writes zstd)")
     if len(data) != size:
         raise src.corrupt(offset, f"chunk holds {len(data)} bytes, its header says {size}")
-    crc = zlib.crc32(data)
+    crc = zlib.crc32(data) if chunk.uncompressed_crc else 0  # 0 = "not computed" (MCAP spec)
     if chunk.uncompressed_crc != crc:
         raise src.corrupt(offset, f"bad CRC in chunk (stored 0x{chunk.uncompressed_crc:08x}, computed 0x{crc:08x})")
     pos = 0
@@ -206,6 +206,11 @@ def chunk_records(src: Source, offset: int, chunk: Chunk) -> Iterator[tuple[int,
             raise src.corrupt(offset, f"{opcode_name(opcode)} record at inner byte {pos} runs past the chunk's end")
         if opcode not in (Opcode.SCHEMA, Opcode.CHANNEL, Opcode.MESSAGE):
             raise src.corrupt(offset, f"chunk holds a {opcode_name(opcode)} record at inner byte {pos}")
-        body = data[pos + RECORD_HEAD : pos + RECORD_HEAD + length]
-        yield opcode, parse(src, offset, opcode, body)
-        pos += RECORD_HEAD + length
+        start = pos + RECORD_HEAD
+        if opcode == Opcode.MESSAGE and length >= MESSAGE_HEAD:  # the hot path: unpacked directly
+            channel_id, sequence, log_time, publish_time = _MESSAGE.unpack_from(data, start)
+            message_data = data[start + MESSAGE_HEAD : start + length]
+            yield opcode, Message(channel_id, log_time, message_data, publish_time, sequence)
+        else:
+            yield opcode, parse(src, offset, opcode, data[start : start + length])
+        pos = start + length

@@ -356,9 +356,23 @@ def decode(kind: str, data: bytes) -> Event:
     return from_dict(kind, payload)
 
 
+_SCALARS = frozenset({str, int, bool, type(None)})
+
+
 def _plain(value: Any) -> Any:
+    cls = type(value)
+    if cls in _SCALARS:
+        return value
+    if cls is float:
+        if not math.isfinite(value):
+            raise ValueError(f"{value!r}")
+        return value
+    if cls is tuple or cls is list:
+        return [_plain(v) for v in value]
+    if cls is dict:
+        return {str(k): _plain(v) for k, v in value.items()}
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+        return {name: _plain(getattr(value, name)) for name, _, _ in _fields_of(cls)}
     if isinstance(value, (tuple, list)):
         return [_plain(v) for v in value]
     if isinstance(value, dict):
@@ -370,7 +384,7 @@ def _plain(value: Any) -> Any:
 
 @functools.cache
 def _fields_of(cls: type) -> tuple[tuple[str, Any, bool], ...]:
-    """``(name, type hint, required)`` of each dataclass field; cached, decoding is hot."""
+    """``(name, type hint, required)`` of each dataclass field; cached, encoding and decoding are hot."""
     hints = typing.get_type_hints(cls)
     return tuple(
         (f.name, hints[f.name], f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING)
@@ -378,52 +392,100 @@ def _fields_of(cls: type) -> tuple[tuple[str, Any, bool], ...]:
     )
 
 
+@functools.cache
+def _names_of(cls: type) -> frozenset[str]:
+    return frozenset(name for name, _, _ in _fields_of(cls))
+
+
 def _build(cls: type, data: dict[str, Any], where: str) -> Any:
     fields = _fields_of(cls)
-    unknown = set(data).difference(name for name, _, _ in fields)
+    unknown = data.keys() - _names_of(cls)
     if unknown:
         raise LogVersionError(f"{where}: unknown field(s) {sorted(unknown)} for {cls.__name__}")
     kwargs = {}
     for name, hint, required in fields:
         if name in data:
-            kwargs[name] = _coerce(hint, data[name], f"{where}.{name}")
+            kwargs[name] = _coercer(hint)(data[name], f"{where}.{name}")
         elif required:
             raise LogVersionError(f"{where}: missing field '{name}'")
     return cls(**kwargs)
 
 
 def _coerce(tp: Any, value: Any, where: str) -> Any:
+    """Check ``value`` (parsed JSON) against type hint ``tp`` and convert it (lists → tuples …)."""
+    return _coercer(tp)(value, where)
+
+
+Coercer = Callable[[Any, str], Any]
+
+
+@functools.cache
+def _coercer(tp: Any) -> Coercer:
+    """The checking/converting function for one type hint, built once per hint."""
     origin = typing.get_origin(tp)
     args = typing.get_args(tp)
     if tp is Any:
-        return value
+        return _same
     if origin in (typing.Union, types.UnionType):
-        if value is None and type(None) in args:
-            return None
-        inner = [a for a in args if a is not type(None)]
-        return _coerce(inner[0], value, where)
+        nullable = type(None) in args
+        inner = _coercer([a for a in args if a is not type(None)][0])
+
+        def union(value: Any, where: str) -> Any:
+            return None if value is None and nullable else inner(value, where)
+
+        return union
     if origin is tuple:
-        if not isinstance(value, list):
-            raise LogVersionError(f"{where}: expected a list, got {type(value).__name__}")
-        return tuple(_coerce(args[0], v, where) for v in value)
+        item = _coercer(args[0])
+
+        def as_tuple(value: Any, where: str) -> Any:
+            if not isinstance(value, list):
+                raise LogVersionError(f"{where}: expected a list, got {type(value).__name__}")
+            return tuple(item(v, where) for v in value)
+
+        return as_tuple
     if origin is dict:
-        if not isinstance(value, dict):
-            raise LogVersionError(f"{where}: expected an object, got {type(value).__name__}")
-        return {k: _coerce(args[1], v, where) for k, v in value.items()}
+        member = _coercer(args[1])
+
+        def as_dict(value: Any, where: str) -> Any:
+            if not isinstance(value, dict):
+                raise LogVersionError(f"{where}: expected an object, got {type(value).__name__}")
+            return {k: member(v, where) for k, v in value.items()}
+
+        return as_dict
     if dataclasses.is_dataclass(tp):
-        if not isinstance(value, dict):
-            raise LogVersionError(f"{where}: expected an object, got {type(value).__name__}")
-        return _build(tp, value, where)
+
+        def nested(value: Any, where: str) -> Any:
+            if not isinstance(value, dict):
+                raise LogVersionError(f"{where}: expected an object, got {type(value).__name__}")
+            return _build(tp, value, where)
+
+        return nested
     if tp is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise LogVersionError(f"{where}: expected a number, got {value!r}")
-        return float(value)
+        return _as_float
     if tp is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise LogVersionError(f"{where}: expected an integer, got {value!r}")
-        return value
+        return _as_int
     if tp in (str, bool):
-        if not isinstance(value, tp):
-            raise LogVersionError(f"{where}: expected {tp.__name__}, got {value!r}")
-        return value
+
+        def exact(value: Any, where: str) -> Any:
+            if not isinstance(value, tp):
+                raise LogVersionError(f"{where}: expected {tp.__name__}, got {value!r}")
+            return value
+
+        return exact
+    return _same
+
+
+def _same(value: Any, where: str) -> Any:
+    return value
+
+
+def _as_float(value: Any, where: str) -> Any:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise LogVersionError(f"{where}: expected a number, got {value!r}")
+    return float(value)
+
+
+def _as_int(value: Any, where: str) -> Any:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise LogVersionError(f"{where}: expected an integer, got {value!r}")
     return value

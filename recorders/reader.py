@@ -21,7 +21,7 @@ from mcap.opcode import Opcode
 from mhbp.errors import LogCorruptError, LogError
 from recorders import _format as fmt
 from recorders._layout import Layout, locate
-from recorders._mcap_io import Incomplete, Source, chunk_records, read_record
+from recorders._mcap_io import DAMAGED, Incomplete, Source, chunk_records, read_record
 from recorders.events import Event, RunEnded, RunStarted, decode
 
 
@@ -68,16 +68,23 @@ class LogReader:
 
     def indexed(self) -> Iterator[tuple[int, Event]]:
         """Like :meth:`events`, with each event's index."""
-        for index, kind, t_ns, data in self.raw():
-            event = self._decode(index, kind, data)
+        for offset, index, kind, t_ns, data in self._records():
+            event = self._decode(offset, index, kind, data)
             if event.t_ns != t_ns:
-                raise LogCorruptError(f"{self.path}: event {index} says t_ns={event.t_ns} but is logged at {t_ns}")
+                raise self._corrupt(offset, f"event {index} says t_ns={event.t_ns} but is logged at {t_ns}")
             if isinstance(event, RunStarted) != (index == 0):
-                raise LogCorruptError(f"{self.path}: event {index} is a {kind}; only event 0 is the run header")
+                raise self._corrupt(offset, f"event {index} is a {kind}; only event 0 is the run header")
             yield index, event
 
     def raw(self) -> Iterator[tuple[int, str, int, bytes]]:
         """``(index, kind, t_ns, JSON bytes)`` of every readable event, without decoding the JSON."""
+        for _, index, kind, t_ns, data in self._records():
+            yield index, kind, t_ns, data
+
+    # ------------------------------------------------------------------ internals
+
+    def _records(self) -> Iterator[tuple[int, int, str, int, bytes]]:
+        """``(chunk offset, index, kind, t_ns, data)`` of every message, checked for order."""
         with _open(self.path) as src:
             channels: dict[int, str] = {}
             index = 0
@@ -101,46 +108,51 @@ class LogReader:
                     if record.log_time < last_t:
                         raise src.corrupt(offset, f"event {index} goes back in time ({record.log_time} < {last_t} ns)")
                     last_t = record.log_time
-                    yield index, kind, record.log_time, record.data
+                    yield offset, index, kind, record.log_time, record.data
                     index += 1
             if index != self._layout.message_count:
-                raise src.corrupt(0, f"the summary counts {self._layout.message_count} events, the chunks hold {index}")
+                raise src.corrupt(
+                    self._layout.end, f"the summary counts {self._layout.message_count} events, the chunks hold {index}"
+                )
 
-    # ------------------------------------------------------------------ internals
+    def _corrupt(self, offset: int, what: str) -> LogCorruptError:
+        return LogCorruptError(f"{self.path}, byte {offset}: {what}", hint=DAMAGED)
 
-    def _decode(self, index: int, kind: str, data: bytes) -> Event:
+    def _decode(self, offset: int, index: int, kind: str, data: bytes) -> Event:
         try:
             return decode(kind, data)
         except LogError as exc:
-            raise type(exc)(f"{self.path}: event {index}: {exc.message}", hint=exc.hint) from None
+            raise type(exc)(f"{self.path}, chunk at byte {offset}, event {index}: {exc.message}", hint=exc.hint) from None
 
     def _read_header(self) -> RunStarted:
         first = None
         if self._layout.chunks:
-            records = self.raw()
+            records = self._records()
             try:
                 first = next(records, None)
             finally:
                 records.close()
         if first is None:
-            raise LogCorruptError(
-                f"{self.path}: no complete chunk holds the run header (the writer stopped before its first flush)"
+            raise self._corrupt(
+                self._layout.end,
+                "no whole chunk before the end of the readable data, so no run header "
+                "(the writer stopped before its first flush)",
             )
-        index, kind, _, data = first
+        offset, index, kind, _, data = first
         if kind != RunStarted.KIND:
-            raise LogCorruptError(f"{self.path}: event 0 is a {kind}, not the run header")
-        header = self._decode(index, kind, data)
+            raise self._corrupt(offset, f"event 0 is a {kind}, not the run header")
+        header = self._decode(offset, index, kind, data)
         assert isinstance(header, RunStarted)
         copy = self._layout.metadata.get(fmt.HEADER_METADATA)
-        if copy is not None and fmt.header_from_metadata(copy, str(self.path)) != header:
-            raise LogCorruptError(f"{self.path}: the '{fmt.HEADER_METADATA}' metadata differs from event 0")
+        if copy is not None and fmt.header_from_metadata(copy, f"{self.path}, byte {offset}") != header:
+            raise self._corrupt(offset, f"event 0 differs from its copy in the '{fmt.HEADER_METADATA}' metadata")
         return header
 
     def _make_status(self) -> LogStatus:
         lay = self._layout
         ended = None
         if lay.last_kind == RunEnded.KIND:
-            last = self._decode(lay.message_count - 1, lay.last_kind, lay.last_data)
+            last = self._decode(lay.chunks[-1], lay.message_count - 1, lay.last_kind, lay.last_data)
             assert isinstance(last, RunEnded)
             ended = last.reason
         seconds = (lay.last_t_ns - self.header.t_ns) / 1e9
@@ -163,7 +175,11 @@ class LogReader:
 
 
 def open_log(path: Path, *, scan: bool = False) -> LogReader:
-    """Open a log; ``scan=True`` ignores the summary and reads linearly (used by recovery)."""
+    """Open a log (complete or truncated).
+
+    ``scan=True`` is salvage mode, for recovery: the summary is ignored, the file is read
+    linearly and reading stops at the first damaged record, keeping the chunks before it.
+    """
     path = Path(path)
     with _open(path) as src:
         layout = locate(src, scan=scan)

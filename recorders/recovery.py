@@ -1,6 +1,7 @@
 """Rewrite a truncated log (crashed writer) as a complete one, keeping every readable event.
 
-The input is read by a linear scan (its summary, if any, is not trusted), every event is
+The input is read as usual or, when it is damaged, in salvage mode (a linear scan that
+stops at the first damaged record); every event is
 written again with the same writer settings (``flush_seconds`` from the input's
 ``mhbp.writer`` metadata) into a temporary file next to the output, which is renamed
 into place only when it is complete: there is never a partial output file. No
@@ -15,7 +16,7 @@ import os
 import tempfile
 from pathlib import Path
 
-from mhbp.errors import LogError
+from mhbp.errors import LogCorruptError, LogError
 from recorders import _format as fmt
 from recorders.reader import LogReader, LogStatus, open_log
 from recorders.writer import LogWriter
@@ -35,7 +36,10 @@ def recover(source: Path, target: Path, *, force: bool = False) -> tuple[LogStat
         raise LogError(f"{target}: the output path exists and is not a regular file")
     if not target.parent.is_dir():
         raise LogError(f"{target.parent}: the output directory does not exist")
-    reader = open_log(source, scan=True)
+    try:
+        reader = open_log(source)
+    except LogCorruptError:
+        reader = open_log(source, scan=True)  # a damaged summary: keep the chunks before it
     before = reader.status()
     flush_seconds = _flush_seconds(reader)
     note = {
