@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from mhbp.errors import ConfigError
+from mhbp.errors import ConfigError, MhbpError
 
 graph_app = typer.Typer(
     name="graph",
@@ -22,6 +22,11 @@ _RUN = typer.Argument(..., help="The run id (as shown by 'mhbp log info LOG' or 
                       show_default=False)
 
 
+def _fail(exc: MhbpError) -> None:
+    typer.echo(f"error: {exc}", err=True)
+    raise typer.Exit(code=exc.exit_code)
+
+
 def _driver():  # noqa: ANN202 - neo4j.Driver, imported lazily
     from mhbp.graphdb import open_driver, resolve_settings
 
@@ -29,7 +34,7 @@ def _driver():  # noqa: ANN202 - neo4j.Driver, imported lazily
     return open_driver(settings), settings.database
 
 
-def project(
+def _project(
     log: Path = typer.Argument(..., help="An .mcap log written by 'mhbp record' (complete or truncated).",
                                show_default=False),
     neo4j: bool = typer.Option(True, "--neo4j/--no-neo4j", help="Project into the Neo4j episode graph."),
@@ -96,8 +101,7 @@ def _print_graph(driver, database: str, run_id: str) -> None:  # noqa: ANN001
         typer.echo(f"  {'[:' + rel + ']':<20} {n:>8} relationships")
 
 
-@graph_app.command("fingerprint")
-def fingerprint(run: str = _RUN) -> None:
+def _fingerprint(run: str = _RUN) -> None:
     """Print the canonical SHA-256 of one run's graph.
 
     It covers labels, node keys, properties and relationships (type and both end keys), not
@@ -116,8 +120,7 @@ def fingerprint(run: str = _RUN) -> None:
         driver.close()
 
 
-@graph_app.command("stats")
-def stats(run: str = _RUN) -> None:
+def _stats(run: str = _RUN) -> None:
     """Count one run's nodes per label and relationships per type."""
     driver, database = _driver()
     try:
@@ -132,8 +135,7 @@ def stats(run: str = _RUN) -> None:
         driver.close()
 
 
-@graph_app.command("drop")
-def drop(run: str = _RUN) -> None:
+def _drop(run: str = _RUN) -> None:
     """Delete one run's nodes and relationships (in bounded transactions); other runs are untouched."""
     from projections.fingerprint import graph_drop
 
@@ -145,7 +147,24 @@ def drop(run: str = _RUN) -> None:
         driver.close()
 
 
+def _guarded(fn):  # noqa: ANN001, ANN202
+    """The command ``fn`` with any :class:`MhbpError` turned into one line on stderr and its exit code."""
+    import functools
+
+    @functools.wraps(fn)
+    def run(*args, **kwargs):  # noqa: ANN002, ANN003, ANN202
+        try:
+            return fn(*args, **kwargs)
+        except MhbpError as exc:
+            _fail(exc)
+
+    return run
+
+
 def register(app: typer.Typer) -> None:
     """Add ``mhbp project`` and the ``mhbp graph`` group to the root app."""
-    app.command("project")(project)
+    app.command("project")(_guarded(_project))
+    graph_app.command("fingerprint")(_guarded(_fingerprint))
+    graph_app.command("stats")(_guarded(_stats))
+    graph_app.command("drop")(_guarded(_drop))
     app.add_typer(graph_app, name="graph")
