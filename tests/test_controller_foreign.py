@@ -62,3 +62,36 @@ def test_position_actuated_arm_written_in_a_test(tmp_path: Path) -> None:
                        np.random.default_rng(0), IdCounter())
     controller.advance(2.0)
     assert controller.measured("shoulder") == pytest.approx(0.8, abs=0.02)
+
+
+def test_pd_loop_applies_the_documented_law(tmp_path: Path) -> None:
+    import math
+
+    import mujoco
+
+    from mhbp.body.controller import PD_HZ
+
+    path = tmp_path / "torque_arm.xml"
+    path.write_text(
+        "<mujoco><compiler angle='radian'/><option gravity='0 0 0'/><worldbody><body name='upper'>"
+        "<joint name='shoulder' type='hinge' axis='0 0 1' range='-1 1' armature='0.01'/>"
+        "<geom type='capsule' fromto='0 0 0 0.3 0 0' size='0.03' mass='1'/></body></worldbody>"
+        "<actuator><motor joint='shoulder' gear='7' ctrlrange='-2 2'/></actuator></mujoco>"
+    )
+    controller = Controller(load_body(str(path)), RunConfig())
+    model, data = controller.body.model, controller.body.data
+    kp, kd = controller.pd_gains["shoulder"]
+    w = 2 * math.pi * PD_HZ
+    assert kp == pytest.approx(model.dof_M0[0] * w * w) and kd == pytest.approx(2 * model.dof_M0[0] * w)
+    controller.execute(1, 0, MicroCall("function_0002", {"motor": "shoulder", "position": 0.05}),
+                       np.random.default_rng(0), IdCounter())
+    mujoco.mj_forward(model, data)
+    q, qd = float(data.qpos[0]), float(data.qvel[0])
+    expected = float(np.clip(kp * (0.05 - q) - kd * qd, -14.0, 14.0))  # ±gear * max|ctrl|
+    assert float(data.qfrc_actuator[0]) == pytest.approx(expected, rel=1e-9, abs=1e-9)
+    controller.execute(1, 1, MicroCall("function_0002", {"motor": "shoulder", "position": 0.9}),
+                       np.random.default_rng(0), IdCounter())
+    mujoco.mj_forward(model, data)
+    assert abs(float(data.qfrc_actuator[0])) <= 14.0 + 1e-9  # saturated at the motor's strength
+    controller.advance(2.0)
+    assert controller.measured("shoulder") == pytest.approx(0.9, abs=0.02)

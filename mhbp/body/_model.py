@@ -141,7 +141,7 @@ def discover(name: str, path: Path, sha256: str, model: mujoco.MjModel, data: mu
         target = _name(model, mujoco.mjtObj.mjOBJ_JOINT, target_id) if on_joint else f"({_trn_name(trn)})"
         ctrlrange = tuple(float(v) for v in model.actuator_ctrlrange[a]) if model.actuator_ctrllimited[a] else None
         actuators.append(ActuatorInfo(_name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a), target, kind, ctrlrange))
-        if not on_joint or kind == "other":
+        if not on_joint or kind == "other" or model.actuator_gear[a, 0] == 0:
             continue
         if int(model.jnt_type[target_id]) not in _MOVING_JOINTS:
             continue

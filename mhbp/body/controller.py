@@ -7,13 +7,16 @@ integer nanoseconds. Nothing reads the wall clock, so the same calls from the sa
 same bytes.
 
 Driving: a motor with a position actuator gets its target as the actuator's control. A motor
-with a torque actuator is driven by the controller's PD loop, every physics step::
+with a torque actuator is driven by a PD loop, every physics step::
 
-    torque = kp * (target - q) - kd * qdot,   ctrl = clip(torque / gear, ctrlrange)
+    torque = clip(kp * (target - q) - kd * qdot, ±gear * gain * max|ctrlrange|)
     kp = M0 * w**2,  kd = 2 * M0 * w,  w = 2*pi*PD_HZ
 
 with ``M0`` the joint's diagonal inertia at the reference pose (``dof_M0``, armature included),
-i.e. a critically damped response of about ``PD_HZ`` Hz, as strong as the motor allows.
+i.e. a critically damped response of about ``PD_HZ`` Hz, as strong as the motor allows. The loop
+runs inside MuJoCo: at start the controller turns each torque actuator of its (in-memory) model
+into that servo (fixed gain ``kp/gear``, affine bias ``-(kp·q + kd·qdot)/gear``, the old control
+range as force range), so the target is the control and ``mj_step`` does the rest.
 
 Memory: the controller remembers one position per motor — the last position it set (its default
 at start). ``function_0005`` reports that memory; ``function_0007`` moves relative to it.
@@ -46,6 +49,30 @@ PD_HZ = 4.0
 log = logging.getLogger("mhbp.body")
 
 
+def _make_pd_servo(model: mujoco.MjModel, a: int, dof: int) -> tuple[float, float]:
+    """Turn torque actuator ``a`` into a PD servo on its joint; returns ``(kp, kd)`` in N·m/rad, N·m·s/rad."""
+    w = 2.0 * math.pi * PD_HZ
+    m0 = float(model.dof_M0[dof])
+    kp, kd = m0 * w * w, 2.0 * m0 * w
+    gear = float(model.actuator_gear[a, 0])
+    if model.actuator_ctrllimited[a]:  # the motor's strongest force: |gain| * max |ctrl|
+        limit = abs(float(model.actuator_gainprm[a, 0])) * float(np.max(np.abs(model.actuator_ctrlrange[a])))
+        lo, hi = -limit, limit
+        if model.actuator_forcelimited[a]:
+            lo, hi = max(lo, float(model.actuator_forcerange[a, 0])), min(hi, float(model.actuator_forcerange[a, 1]))
+        model.actuator_forcelimited[a] = 1
+        model.actuator_forcerange[a] = (lo, hi)
+    model.actuator_ctrllimited[a] = 0
+    model.actuator_gaintype[a] = mujoco.mjtGain.mjGAIN_FIXED
+    model.actuator_gainprm[a, :] = 0.0
+    model.actuator_gainprm[a, 0] = kp / gear
+    model.actuator_biastype[a] = mujoco.mjtBias.mjBIAS_AFFINE
+    model.actuator_biasprm[a, :] = 0.0
+    # the bias acts on the actuator's length and velocity, which are gear * q and gear * qdot
+    model.actuator_biasprm[a, 1:3] = (-kp / gear**2, -kd / gear**2)
+    return kp, kd
+
+
 class Controller:
     """Drives one body: motors by name, micro-actions, perception, pain, simulation time."""
 
@@ -73,19 +100,10 @@ class Controller:
             mujoco.mj_resetDataKeyframe(model, data, key)
         else:
             mujoco.mj_resetData(model, data)
-        pd = [j for j in body.joints if j.drive == "pd"]
-        self._pd_act = np.array([j.actuator_id for j in pd], dtype=int)
-        self._pd_q = np.array([j.qposadr for j in pd], dtype=int)
-        self._pd_v = np.array([j.dofadr for j in pd], dtype=int)
-        m0 = model.dof_M0[self._pd_v] if pd else np.zeros(0)
-        w = 2.0 * math.pi * PD_HZ
-        self.pd_kp, self.pd_kd = m0 * w * w, 2.0 * m0 * w
-        self._pd_gear = model.actuator_gear[self._pd_act, 0] if pd else np.zeros(0)
-        lo = np.where(model.actuator_ctrllimited[self._pd_act], model.actuator_ctrlrange[self._pd_act, 0], -np.inf)
-        hi = np.where(model.actuator_ctrllimited[self._pd_act], model.actuator_ctrlrange[self._pd_act, 1], np.inf)
-        self._pd_lo, self._pd_hi = (lo, hi) if pd else (np.zeros(0), np.zeros(0))
-        self._pd_target = np.array([j.default for j in pd], dtype=float)
-        self._pd_index = {j.name: i for i, j in enumerate(pd)}
+        self.pd_gains: dict[str, tuple[float, float]] = {}
+        for j in body.joints:
+            if j.drive == "pd":
+                self.pd_gains[j.name] = _make_pd_servo(model, j.actuator_id, j.dofadr)
         for j in body.joints:
             self._set_target(j.name, j.default)
         mujoco.mj_forward(model, data)
@@ -247,11 +265,7 @@ class Controller:
                         pain=bool(commanded < lo or commanded > hi))
 
     def _set_target(self, motor: str, position: float) -> None:
-        info = self._joint[motor]
-        if info.drive == "position":
-            self.body.data.ctrl[info.actuator_id] = position
-        else:
-            self._pd_target[self._pd_index[motor]] = position
+        self.body.data.ctrl[self._joint[motor].actuator_id] = position
 
     def _steps_for(self, seconds: float, what: str) -> int:
         if isinstance(seconds, bool) or not isinstance(seconds, (int, float)) or not math.isfinite(seconds) or seconds < 0:
@@ -262,13 +276,7 @@ class Controller:
         model, data = self.body.model, self.body.data
         if steps <= 0:
             return
-        if self._pd_act.size == 0:
-            mujoco.mj_step(model, data, steps)
-        else:
-            for _ in range(steps):
-                torque = self.pd_kp * (self._pd_target - data.qpos[self._pd_q]) - self.pd_kd * data.qvel[self._pd_v]
-                data.ctrl[self._pd_act] = np.clip(torque / self._pd_gear, self._pd_lo, self._pd_hi)
-                mujoco.mj_step(model, data)
+        mujoco.mj_step(model, data, steps)
         self._steps += steps
         if not np.all(np.isfinite(data.qpos)):
             raise BodyError(f"the simulation of body '{self.body.name}' diverged at t={self.time_ns} ns",
