@@ -1,6 +1,6 @@
 """Install Neo4j Community and APOC core from Maven Central into the cache, once.
 
-Maven resolves one small generated POM (Neo4j, APOC core, APOC common) and copies every jar into
+Maven resolves one small generated POM (Neo4j, APOC core, APOC common, Neo4j Browser) and copies every jar into
 ``<cache>/neo4j-<version>/lib``; the APOC core jar is moved to ``plugins/`` (Neo4j finds
 procedures only there). The server runs with ``lib/*:plugins/*`` on its classpath: APOC core
 must be visible to the main class loader too, or its extension (triggers) fails at start.
@@ -9,6 +9,7 @@ must be visible to the main class loader too, or its extension (triggers) fails 
 from __future__ import annotations
 
 import fcntl
+import hashlib
 import os
 import re
 import shutil
@@ -22,6 +23,7 @@ from mhbp.errors import ServerError
 
 NEO4J_VERSION = "5.26.19"
 APOC_VERSION = "5.26.19"  # the newest apoc-core 5.26.x on Maven Central; Neo4j is matched to it
+BROWSER_VERSION = "5.24.0"  # the newest org.neo4j.client:neo4j-browser on Maven Central; served over HTTP
 MIN_JAVA = 17
 _MARKER = "installed.txt"
 
@@ -36,9 +38,26 @@ _POM = """<?xml version="1.0" encoding="UTF-8"?>
     <dependency><groupId>org.neo4j</groupId><artifactId>neo4j</artifactId><version>{neo4j}</version></dependency>
     <dependency><groupId>org.neo4j.procedure</groupId><artifactId>apoc-core</artifactId><version>{apoc}</version></dependency>
     <dependency><groupId>org.neo4j.procedure</groupId><artifactId>apoc-common</artifactId><version>{apoc}</version></dependency>
+    <dependency><groupId>org.neo4j.client</groupId><artifactId>neo4j-browser</artifactId><version>{browser}</version></dependency>
   </dependencies>
 </project>
 """
+
+
+def _pom() -> str:
+    return _POM.format(neo4j=NEO4J_VERSION, apoc=APOC_VERSION, browser=BROWSER_VERSION)
+
+
+def _recipe() -> str:
+    """First line of the install marker: an install made from another POM is redone."""
+    return "recipe " + hashlib.sha256(_pom().encode()).hexdigest()[:16]
+
+
+def _is_installed(root: Path) -> bool:
+    try:
+        return (root / _MARKER).read_text(encoding="utf-8").splitlines()[0] == _recipe()
+    except (OSError, IndexError):
+        return False
 
 
 @dataclass(frozen=True)
@@ -109,12 +128,12 @@ def java_major(java: Path) -> tuple[int, str]:
 def ensure_installed(cache: Path, progress: Callable[[str], None]) -> Install:
     """The cached install, fetched with Maven first if missing (a lock keeps installs apart)."""
     root = install_root(cache)
-    if (root / _MARKER).is_file():
+    if _is_installed(root):
         return Install(root)
     cache.mkdir(parents=True, exist_ok=True)
     with open(cache / "install.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
-        if (root / _MARKER).is_file():
+        if _is_installed(root):
             return Install(root)
         return _install(root, progress)
 
@@ -130,7 +149,7 @@ def _install(root: Path, progress: Callable[[str], None]) -> Install:
     work = root.with_name(root.name + f".partial-{os.getpid()}")
     shutil.rmtree(work, ignore_errors=True)
     work.mkdir(parents=True)
-    (work / "pom.xml").write_text(_POM.format(neo4j=NEO4J_VERSION, apoc=APOC_VERSION), encoding="utf-8")
+    (work / "pom.xml").write_text(_pom(), encoding="utf-8")
     progress(
         f"Installing Neo4j Community {NEO4J_VERSION} and APOC core {APOC_VERSION} from Maven Central "
         f"into {root} (about 120 MB, once; this takes a minute or two) ..."
@@ -157,7 +176,7 @@ def _install(root: Path, progress: Callable[[str], None]) -> Install:
     apoc.rename(work / "plugins" / apoc.name)
     jars = sorted(p.name for p in work.rglob("*.jar"))
     (work / _MARKER).write_text(
-        f"neo4j {NEO4J_VERSION}\napoc {APOC_VERSION}\njars {len(jars)}\n" + "".join(f"{j}\n" for j in jars),
+        f"{_recipe()}\nneo4j {NEO4J_VERSION}\napoc {APOC_VERSION}\nbrowser {BROWSER_VERSION}\njars {len(jars)}\n" + "".join(f"{j}\n" for j in jars),
         encoding="utf-8",
     )
     shutil.rmtree(root, ignore_errors=True)

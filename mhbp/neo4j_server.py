@@ -187,8 +187,10 @@ def _write_conf(cfg: ServerConfig, install: Install) -> None:
         "server.default_advertised_address=127.0.0.1",
         "server.bolt.enabled=true",
         f"server.bolt.listen_address=127.0.0.1:{cfg.bolt_port}",
+        f"server.bolt.advertised_address=127.0.0.1:{cfg.bolt_port}",  # what Neo4j Browser connects to
         "server.http.enabled=true",
         f"server.http.listen_address=127.0.0.1:{cfg.http_port}",
+        f"server.http.advertised_address=127.0.0.1:{cfg.http_port}",
         "server.https.enabled=false",
         "dbms.security.auth_enabled=true",
         "dbms.usage_report.enabled=false",

@@ -1,0 +1,74 @@
+"""Time the local Neo4j: cold install + start, first start on a warm cache, and a warm restart.
+
+    .venv/bin/python bench/bench_neo4j_start.py          # warm cache only (no download)
+    .venv/bin/python bench/bench_neo4j_start.py --cold   # also a cold start: empty cache and Maven repo
+
+Everything runs in temporary folders on free ports, side by side in one run; nothing of the user's
+server is touched. ``--cold`` downloads about 120 MB from Maven Central.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import socket
+import tempfile
+import time
+from pathlib import Path
+
+from mhbp import neo4j_server, paths
+from mhbp._neo4j_install import install_root
+from mhbp.neo4j_server import ServerConfig
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _config(home: Path, cache: Path) -> ServerConfig:
+    return ServerConfig(home=home, cache=cache, bolt_port=_free_port(), http_port=_free_port())
+
+
+def _timed_start(cfg: ServerConfig) -> float:
+    began = time.monotonic()
+    neo4j_server.start_server(cfg, progress=lambda _m: None)
+    took = time.monotonic() - began
+    neo4j_server.stop_server(cfg)
+    return took
+
+
+def _du(path: Path) -> int:
+    return sum(p.stat().st_size for p in path.rglob("*") if p.is_file())
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cold", action="store_true", help="also time a start with an empty cache and Maven repository")
+    args = parser.parse_args()
+    base = Path(tempfile.mkdtemp(prefix="mhbp-bench-neo4j-"))
+    rows: list[tuple[str, float]] = []
+    try:
+        if args.cold:
+            cache = base / "cold-cache"
+            os.environ["MAVEN_OPTS"] = f"{os.environ.get('MAVEN_OPTS', '')} -Dmaven.repo.local={base / 'm2'}".strip()
+            rows.append(("cold: install (empty cache + Maven repo) + first start", _timed_start(_config(base / "cold-home", cache))))
+            print(f"install size: {_du(install_root(cache)) / 1e6:.1f} MB in {install_root(cache)}")
+            del os.environ["MAVEN_OPTS"]
+        cache = paths.cache_dir()
+        home = base / "warm-home"
+        rows.append(("warm cache, first start (new data, sets password)", _timed_start(_config(home, cache))))
+        rows.append(("warm restart (existing data)", _timed_start(_config(home, cache))))
+        print(f"install size (shared cache): {_du(install_root(cache)) / 1e6:.1f} MB")
+        print(f"Neo4j {neo4j_server.NEO4J_VERSION}, APOC {neo4j_server.APOC_VERSION}")
+        reference = rows[-1][1]
+        for name, seconds in rows:
+            print(f"{name:58s} {seconds:7.1f} s   {seconds / reference:5.2f}x warm restart")
+    finally:
+        shutil.rmtree(base, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
