@@ -81,3 +81,31 @@ def test_reading_sensors_does_not_disturb_the_simulation() -> None:
         return d.qpos.tobytes() + d.qvel.tobytes()
 
     assert run(True) == run(False)
+
+
+def test_leaning_the_torso_with_the_arms_out_rolls_the_body_over() -> None:
+    import mujoco
+
+    controller = Controller(load_body("atlas"), RunConfig())
+    rng, ids = np.random.default_rng(0), IdCounter()
+    for motor, position in (("BackUbx", 0.52), ("LArmShx", -1.5), ("RArmShx", 1.5)):
+        controller.execute(1, 0, MicroCall("function_0002", {"motor": motor, "position": position}), rng, ids)
+    controller.advance(3.0)
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, controller.body.data.qpos[3:7])
+    tilt = np.degrees(np.arccos(rot[8]))  # angle between the pelvis's up axis and the world's
+    assert tilt > 45.0
+    assert controller.site_position("head")[2] < 1.0
+
+
+def test_camera_readings_are_reproducible() -> None:
+    def read() -> list[float]:
+        controller = Controller(load_body("atlas"), RunConfig())
+        controller.advance(0.5)
+        events = controller.execute(1, 0, MicroCall("function_0003", {"sensor": "RightEye"}),
+                                    np.random.default_rng(0), IdCounter())
+        controller.close()
+        return [e.value for e in events[1:]]
+
+    first, second = read(), read()
+    assert len(first) == 9 and first == second

@@ -36,8 +36,8 @@ import mujoco
 import numpy as np
 
 from mhbp.body import perception
-from mhbp.body._model import Body
-from mhbp.body.microactions import MicroActionSpec, resolve, spec_of, check_params
+from mhbp.body._model import Body, JointInfo
+from mhbp.body.microactions import MicroActionSpec, check_params, resolve, spec_of
 from mhbp.config import RunConfig
 from mhbp.errors import BodyError, MicroActionError, did_you_mean
 from mhbp.ids import IdCounter
@@ -245,7 +245,7 @@ class Controller:
                 )
         return spec
 
-    def _motor(self, name: str, where: str):  # noqa: ANN202 - returns JointInfo
+    def _motor(self, name: str, where: str) -> JointInfo:
         try:
             return self._joint[name]
         except KeyError:
