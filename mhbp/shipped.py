@@ -1,0 +1,97 @@
+"""The shipped logs ``data/logs/<experiment>.mcap``: which runs they are, and re-recording them.
+
+Every shipped log is the experiment's config with the scripted tutor, seed :data:`SEED` and the
+simulated length in :data:`SHIPPED` (``run.sim_seconds`` overridden). The lengths are a trade-off:
+long enough for the experiment's effect to show in the Decision Engine's log (similar states,
+paths, decisions), short enough that the logs stay small and that replaying all of them — which
+the reproducibility tests do — takes well under two minutes on a 2-core machine (the Decision
+Engine's path queries grow with the graph, so later, more capable experiments get fewer seconds).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+from mhbp.errors import ConfigError, did_you_mean
+
+SEED = 1
+"""The seed of every shipped log."""
+
+SHIPPED: dict[str, float] = {
+    "baseline": 20.0,
+    "experiment-01": 30.0,
+    "experiment-02": 30.0,
+    "experiment-03": 30.0,
+    "experiment-04": 30.0,
+    "experiment-05": 30.0,
+    "experiment-06": 30.0,
+    "experiment-07": 30.0,
+    "experiment-08": 30.0,
+    "experiment-09": 30.0,
+    "experiment-10": 30.0,
+    "experiment-11": 30.0,
+}
+"""Experiment → simulated seconds of its shipped log."""
+
+
+def shipped_path(name: str, out_dir: Path | None = None) -> Path:
+    from mhbp.paths import LOGS_DIR
+
+    return (out_dir if out_dir is not None else LOGS_DIR) / f"{name}.mcap"
+
+
+def select(only: list[str] | None) -> list[str]:
+    """The shipped experiments to record, in table order; an unknown name is a ConfigError."""
+    if not only:
+        return list(SHIPPED)
+    for name in only:
+        if name not in SHIPPED:
+            raise ConfigError(
+                f"--only {name!r} is not a shipped experiment{did_you_mean(name, list(SHIPPED))}",
+                hint="one of " + ", ".join(SHIPPED),
+            )
+    return [name for name in SHIPPED if name in only]
+
+
+def ship(
+    *,
+    only: list[str] | None = None,
+    out_dir: Path | None = None,
+    driver: Any = None,
+    database: str | None = None,
+    echo: Callable[[str], None] | None = None,
+) -> Iterator[str]:
+    """Record the selected shipped logs; yields one line per log. The live graph of each
+    recording is dropped afterwards (the shipped logs are the record, not the shared database)."""
+    from mhbp.recording import record, resolve_config
+    from projections.fingerprint import graph_drop
+
+    names = select(only)
+    if out_dir is not None and not Path(out_dir).is_dir():
+        raise ConfigError(f"--out-dir {out_dir} is not a folder", hint="create it first")
+    own = driver is None
+    if own:
+        from mhbp.graphdb import open_driver, resolve_settings
+
+        settings = resolve_settings()
+        database = settings.database
+        driver = open_driver(settings)
+    database = database or "neo4j"
+    try:
+        for name in names:
+            if echo is not None:
+                echo(f"recording {name} ({SHIPPED[name]:g} s simulated, seed {SEED}) …")
+            config = resolve_config(name, sim_seconds=SHIPPED[name], tutor="scripted")
+            out = shipped_path(name, out_dir)
+            result = record(config, SEED, out=out, driver=driver, database=database, handle_sigint=False)
+            graph_drop(driver, database, result.header.run_id)
+            s = result.stats
+            yield (
+                f"{name:14s} {out}  {out.stat().st_size / 1024:7.1f} KiB  {s.events} events  "
+                f"{s.cycles} cycles ({s.decisions_taken} decided)  {result.wall_seconds:.1f} s wall"
+            )
+    finally:
+        if own:
+            driver.close()
