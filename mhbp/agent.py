@@ -14,9 +14,13 @@ Every event goes to the log writer and then to the live graph projector; the pro
 flushed before any engine reads the graph (Decision cycle, drift check, brainstorm pick), so the
 graph an engine sees after event *k* is the offline projection of the first *k* events.
 
-Macro-actions wait in two queues: the Decision Engine's (its plan steps and fallbacks) goes
-first, the timers' second. A timer does not add to its queue while ``MAX_PENDING`` macro-actions
-already wait there (it skips that tick), so a slow controller never builds an unbounded backlog.
+Macro-actions wait in two queues, the Decision Engine's (a plan's first step, fallbacks) and
+the timers' (baseline babbling and brainstorm); when both hold work the controller takes from
+them in turn, one macro-action each, so neither starves the other. The steps of a plan run back
+to back: after each one the projector is flushed and ``drifted(expected)`` asked; on drift the
+rest of the plan is dropped and the next cycle runs at the next Decision tick (ticks that fall
+while a plan runs are skipped). A timer does not add to its queue while ``MAX_PENDING``
+macro-actions already wait there (it skips that tick), so the backlog stays bounded.
 """
 
 from __future__ import annotations
@@ -163,6 +167,7 @@ class Agent:
         self._urgent: deque[_Job] = deque()
         self._timed: deque[_Job] = deque()
         self._current: _Job | None = None
+        self._took_urgent = False
         self._started_since_state: list[int] = []
         self._plan_active = False
         self._cycle_waiting = False
@@ -318,7 +323,7 @@ class Agent:
         if not undecided:
             steps = deque(result.plan)
             self._plan_active = True
-            self._urgent.appendleft(self._plan_job(steps))
+            self._urgent.append(self._plan_job(steps))
             return
         self._fallback(now, result.outcome)
 
@@ -355,10 +360,9 @@ class Agent:
             if self.decision.drifted(job.expected or {}):
                 self.stats.drifts += 1
                 self._plan_active = False
-                self._cycle(now)
                 return
             if job.plan:
-                self._urgent.appendleft(self._plan_job(job.plan))
+                self._start(self._plan_job(job.plan))  # the plan's steps run back to back
                 return
             self._plan_active = False
             after = getattr(self.decision, "after_plan", None)
@@ -391,14 +395,13 @@ class Agent:
         while True:
             job = self._current
             if job is None:
-                if self._urgent:
-                    job = self._urgent.popleft()
+                if self._urgent and (not self._timed or not self._took_urgent):
+                    job, self._took_urgent = self._urgent.popleft(), True
                 elif self._timed:
-                    job = self._timed.popleft()
+                    job, self._took_urgent = self._timed.popleft(), False
                 else:
                     return False
-                self._current = job
-                self._started_since_state.append(job.action_id)
+                self._start(job)
             while job.next_index < len(job.calls) and not job.calls[job.next_index].enabled:
                 job.next_index += 1
             if job.next_index < len(job.calls):
@@ -408,6 +411,10 @@ class Agent:
                     self._finish(job)
                 return True
             self._finish(job)  # nothing left to run: finish without spending time
+
+    def _start(self, job: _Job) -> None:
+        self._current = job
+        self._started_since_state.append(job.action_id)
 
     def _finish(self, job: _Job) -> None:
         self._current = None

@@ -58,6 +58,7 @@ def test_live_graph_equals_offline_projection(tmp_path, neo4j_driver, neo4j_sett
     events, status = read_events(out)
     assert status.complete
     assert result.stats.outcomes["decide"] > 0, "plans were followed, so decision copies are in the graph"
+    _check_plans(events)
     live = graph_fingerprint(neo4j_driver, neo4j_settings.database, result.header.run_id)
     offline_id = result.header.run_id + "-offline"
     cleanup.append(offline_id)
@@ -127,3 +128,25 @@ def test_bad_inputs_are_refused_before_anything_is_written(tmp_path) -> None:
         record(resolve_config("baseline"), 1, out=tmp_path / "missing" / "x.mcap")
     assert list(tmp_path.iterdir()) == []
     assert dataclasses.replace(resolve_config("baseline", sim_seconds=5)).run.sim_seconds == 5
+
+
+def _check_plans(events) -> None:
+    """Each followed plan runs as a prefix of its steps, back to back, in plan order."""
+    executed = [e.action_id for e in events if isinstance(e, MicroActionExecuted)]
+    order = list(dict.fromkeys(executed))  # macro-actions in the order they started
+    for i, e in enumerate(events):
+        if not (isinstance(e, DecisionMade) and e.outcome == "decide"):
+            continue
+        plan = []
+        for later in events[i + 1:]:
+            if not (isinstance(later, MacroActionCreated) and later.engine == "decision" and later.t_ns == e.t_ns):
+                break
+            plan.append(later.action_id)
+        assert plan, "a decided cycle logs its plan copies"
+        ran = [a for a in plan if a in order]
+        if not ran:
+            assert e.t_ns >= events[-1].t_ns - 3 * 10**9, "only a plan decided at the very end may not start"
+            continue
+        assert ran == plan[: len(ran)], "the first step runs; dropped steps are a suffix"
+        start = order.index(ran[0])
+        assert order[start:start + len(ran)] == ran, "plan steps run back to back"
