@@ -16,17 +16,13 @@ Conventions every producer and consumer relies on:
 
 from __future__ import annotations
 
-import dataclasses
-import functools
 import json
-import math
-import types
-import typing
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from mhbp.errors import LogVersionError, did_you_mean
+from recorders._codec import build, plain
 
 SCHEMA_VERSION = 1
 """Version of the event schema as a whole; written into every run header."""
@@ -312,7 +308,7 @@ def event_type(kind: str) -> type[Event]:
 def to_dict(event: Event) -> dict[str, Any]:
     """The JSON payload of an event: its fields plus ``"v"`` (its schema version)."""
     payload = {"v": type(event).VERSION}
-    payload.update(_plain(event))
+    payload.update(plain(event))
     return payload
 
 
@@ -342,7 +338,7 @@ def from_dict(kind: str, payload: dict[str, Any]) -> Event:
             raise LogVersionError(f"no upcaster for {kind} version {version} → {version + 1}")
         data = step(data)
         version += 1
-    return _build(cls, data, kind)
+    return build(cls, data, kind)
 
 
 def decode(kind: str, data: bytes) -> Event:
@@ -354,138 +350,3 @@ def decode(kind: str, data: bytes) -> Event:
     if not isinstance(payload, dict):
         raise LogVersionError(f"{kind} message is not a JSON object")
     return from_dict(kind, payload)
-
-
-_SCALARS = frozenset({str, int, bool, type(None)})
-
-
-def _plain(value: Any) -> Any:
-    cls = type(value)
-    if cls in _SCALARS:
-        return value
-    if cls is float:
-        if not math.isfinite(value):
-            raise ValueError(f"{value!r}")
-        return value
-    if cls is tuple or cls is list:
-        return [_plain(v) for v in value]
-    if cls is dict:
-        return {str(k): _plain(v) for k, v in value.items()}
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {name: _plain(getattr(value, name)) for name, _, _ in _fields_of(cls)}
-    if isinstance(value, (tuple, list)):
-        return [_plain(v) for v in value]
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, float) and not math.isfinite(value):
-        raise ValueError(f"{value!r}")
-    return value
-
-
-@functools.cache
-def _fields_of(cls: type) -> tuple[tuple[str, Any, bool], ...]:
-    """``(name, type hint, required)`` of each dataclass field; cached, encoding and decoding are hot."""
-    hints = typing.get_type_hints(cls)
-    return tuple(
-        (f.name, hints[f.name], f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING)
-        for f in dataclasses.fields(cls)
-    )
-
-
-@functools.cache
-def _names_of(cls: type) -> frozenset[str]:
-    return frozenset(name for name, _, _ in _fields_of(cls))
-
-
-def _build(cls: type, data: dict[str, Any], where: str) -> Any:
-    fields = _fields_of(cls)
-    unknown = data.keys() - _names_of(cls)
-    if unknown:
-        raise LogVersionError(f"{where}: unknown field(s) {sorted(unknown)} for {cls.__name__}")
-    kwargs = {}
-    for name, hint, required in fields:
-        if name in data:
-            kwargs[name] = _coercer(hint)(data[name], f"{where}.{name}")
-        elif required:
-            raise LogVersionError(f"{where}: missing field '{name}'")
-    return cls(**kwargs)
-
-
-def _coerce(tp: Any, value: Any, where: str) -> Any:
-    """Check ``value`` (parsed JSON) against type hint ``tp`` and convert it (lists → tuples …)."""
-    return _coercer(tp)(value, where)
-
-
-Coercer = Callable[[Any, str], Any]
-
-
-@functools.cache
-def _coercer(tp: Any) -> Coercer:
-    """The checking/converting function for one type hint, built once per hint."""
-    origin = typing.get_origin(tp)
-    args = typing.get_args(tp)
-    if tp is Any:
-        return _same
-    if origin in (typing.Union, types.UnionType):
-        nullable = type(None) in args
-        inner = _coercer([a for a in args if a is not type(None)][0])
-
-        def union(value: Any, where: str) -> Any:
-            return None if value is None and nullable else inner(value, where)
-
-        return union
-    if origin is tuple:
-        item = _coercer(args[0])
-
-        def as_tuple(value: Any, where: str) -> Any:
-            if not isinstance(value, list):
-                raise LogVersionError(f"{where}: expected a list, got {type(value).__name__}")
-            return tuple(item(v, where) for v in value)
-
-        return as_tuple
-    if origin is dict:
-        member = _coercer(args[1])
-
-        def as_dict(value: Any, where: str) -> Any:
-            if not isinstance(value, dict):
-                raise LogVersionError(f"{where}: expected an object, got {type(value).__name__}")
-            return {k: member(v, where) for k, v in value.items()}
-
-        return as_dict
-    if dataclasses.is_dataclass(tp):
-
-        def nested(value: Any, where: str) -> Any:
-            if not isinstance(value, dict):
-                raise LogVersionError(f"{where}: expected an object, got {type(value).__name__}")
-            return _build(tp, value, where)
-
-        return nested
-    if tp is float:
-        return _as_float
-    if tp is int:
-        return _as_int
-    if tp in (str, bool):
-
-        def exact(value: Any, where: str) -> Any:
-            if not isinstance(value, tp):
-                raise LogVersionError(f"{where}: expected {tp.__name__}, got {value!r}")
-            return value
-
-        return exact
-    return _same
-
-
-def _same(value: Any, where: str) -> Any:
-    return value
-
-
-def _as_float(value: Any, where: str) -> Any:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise LogVersionError(f"{where}: expected a number, got {value!r}")
-    return float(value)
-
-
-def _as_int(value: Any, where: str) -> Any:
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise LogVersionError(f"{where}: expected an integer, got {value!r}")
-    return value
