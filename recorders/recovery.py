@@ -1,12 +1,11 @@
 """Rewrite a truncated log (crashed writer) as a complete one, keeping every readable event.
 
 The input is read as usual or, when it is damaged, in salvage mode (a linear scan that
-stops at the first damaged record); every event is
-written again with the same writer settings (``flush_seconds`` from the input's
-``mhbp.writer`` metadata) into a temporary file next to the output, which is renamed
-into place only when it is complete: there is never a partial output file. No
-``RunEnded`` is invented; the output carries an ``mhbp.recovery`` metadata record that
-says what the input was.
+stops at the first damaged record). Every event is written again with the same writer
+settings (``flush_seconds`` from the input's ``mhbp.writer`` metadata) into a temporary
+file next to the output, which is renamed into place only when it is complete: there is
+never a partial output file. No ``RunEnded`` is invented; the output carries an
+``mhbp.recovery`` metadata record that says what the input was.
 """
 
 from __future__ import annotations
