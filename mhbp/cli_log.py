@@ -15,8 +15,9 @@ log_app = typer.Typer(
     name="log",
     help=(
         "Inspect and repair the MCAP event logs that 'mhbp record' writes. A log is the single "
-        "source of truth of a run: a run header, then one event per line of the agent's life. "
-        "Any MCAP tool (the mcap CLI, Foxglove) can open it too."
+        "source of truth of a run: a run header, then one event for everything the agent did, "
+        "perceived or was told, in simulation-time order. Any MCAP tool (the mcap CLI, Foxglove) "
+        "can open it too."
     ),
     no_args_is_help=True,
 )
