@@ -14,10 +14,15 @@ os.environ.setdefault("COLUMNS", "120")
 
 
 @pytest.fixture(scope="session")
-def neo4j_settings():
-    from mhbp.graphdb import resolve_settings
+def neo4j_settings() -> Iterator:
+    """``NEO4J_*`` settings, else the local server's; a local server started here is stopped at the end."""
+    from mhbp import neo4j_server
+    from mhbp.graphdb import resolve_settings, settings_from_env
 
-    return resolve_settings(start_local=True)
+    started_here = settings_from_env() is None and not neo4j_server.server_status().running
+    yield resolve_settings(start_local=True)
+    if started_here:
+        neo4j_server.stop_server()
 
 
 @pytest.fixture(scope="session")
