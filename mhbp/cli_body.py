@@ -50,25 +50,40 @@ def render(
     camera: str = typer.Option("", "--camera", help="A camera of the model (e.g. LeftEye); default: an outside view."),
     width: int = typer.Option(640, "--width", help="Picture width in pixels."),
     height: int = typer.Option(480, "--height", help="Picture height in pixels."),
+    macro: Path = typer.Option(None, "--macro", "-m", help="Run this macro-action (fig. 15 JSON) first, e.g. to raise an arm."),
+    seed: int = typer.Option(0, "--seed", help="Seed for the macro-action's random parameters."),
 ) -> None:
-    """Write a picture of the body, rendered offscreen (needs OSMesa or EGL; set MUJOCO_GL=osmesa or egl)."""
+    """Write a picture of the body, rendered offscreen (needs OSMesa or EGL; set MUJOCO_GL=osmesa or egl).
+
+    Example: mhbp body render --macro raise_arm.json --seconds 1 -o pose.png
+    """
+    import numpy as np
+
     from mhbp.body import Controller, load_body
+    from mhbp.body.macro import load_calls
     from mhbp.body.render import OffscreenRenderer, overview_camera, write_png
     from mhbp.config import RunConfig
     from mhbp.errors import BodyError
+    from mhbp.ids import IdCounter
 
     if width < 16 or height < 16:
         raise BodyError(f"picture size {width}x{height} is too small", hint="use at least 16x16 pixels")
+    calls = load_calls(macro) if macro is not None else ()
     b = load_body(body)
     controller = Controller(b, RunConfig())
+    controller.validate(calls)
+    rng, ids = np.random.default_rng(seed), IdCounter()
+    for index, call in enumerate(calls):
+        controller.execute(1, index, call, rng, ids)
     controller.advance(seconds)
     import mujoco
 
     mujoco.mj_forward(b.model, b.data)
     with OffscreenRenderer(b.model, width, height) as renderer:
         rgb = renderer.render(b.data, camera or overview_camera(b.model, b.data))
+    controller.close()
     write_png(output, rgb)
-    typer.echo(f"wrote {output} ({width}x{height}, body {b.name} after {seconds:g} s)")
+    typer.echo(f"wrote {output} ({width}x{height}, body {b.name} at t={controller.time_ns / 1e9:g} s)")
 
 
 @body_app.command("source")

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 import struct
 import zlib
 from pathlib import Path
@@ -86,3 +88,49 @@ def test_source_of_bad_json_is_refused(tmp_path: Path) -> None:
 def test_every_body_command_has_help(command: list[str]) -> None:
     result = runner.invoke(body_app, command)
     assert result.exit_code == 0 and len(result.output) > 100
+
+
+def _mhbp(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
+    import os
+
+    full_env = {**os.environ, **(env or {})}
+    return subprocess.run([sys.executable, "-c", "from mhbp.cli import main; main()", *args],
+                          capture_output=True, text=True, env=full_env, timeout=120)
+
+
+def test_real_entry_point_lists_26_joints() -> None:
+    result = _mhbp("body", "info")
+    assert result.returncode == 0, result.stderr
+    assert sum(1 for line in result.stdout.splitlines() if " hinge " in line) == 26
+
+
+def test_without_offscreen_gl_render_is_one_clear_error(tmp_path: Path) -> None:
+    out = tmp_path / "pose.png"
+    # OSMesa refuses to load when PyOpenGL is told to use another platform: no usable GL
+    result = _mhbp("body", "render", "-o", str(out), env={"MUJOCO_GL": "osmesa", "PYOPENGL_PLATFORM": "glx"})
+    assert result.returncode == 2
+    assert result.stderr.startswith("error: no offscreen OpenGL") and "libosmesa6" in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_render_after_a_macro_shows_the_moved_body(tmp_path: Path) -> None:
+    macro = tmp_path / "raise.json"
+    macro.write_text(json.dumps([{"function": "function_0002", "params": {"motor": "RArmShx", "position": -1.5}}]))
+    plain, raised = tmp_path / "plain.png", tmp_path / "raised.png"
+    size = ["--width", "160", "--height", "120", "--seconds", "1"]
+    assert runner.invoke(body_app, ["render", "-o", str(plain), *size]).exit_code == 0
+    result = runner.invoke(body_app, ["render", "-o", str(raised), "--macro", str(macro), *size])
+    assert result.exit_code == 0, result.output
+    assert "t=1.25 s" in result.output
+    a, b = _read_png(plain), _read_png(raised)
+    assert (a != b).any(axis=2).sum() > 100  # the arm moved in the picture
+
+
+def test_render_with_a_bad_macro_writes_nothing(tmp_path: Path) -> None:
+    macro = tmp_path / "bad.json"
+    macro.write_text(json.dumps([{"function": "function_0002", "params": {"motor": "RArmShoulder", "position": 1}}]))
+    out = tmp_path / "pose.png"
+    result = runner.invoke(body_app, ["render", "-o", str(out), "--macro", str(macro)])
+    assert isinstance(result.exception, MicroActionError) and "RArmShoulder" in str(result.exception)
+    assert not out.exists()
