@@ -46,7 +46,7 @@ def info(body: str = _BODY) -> None:
 def render(
     output: Path = typer.Option(..., "--output", "-o", help="PNG file to write."),
     body: str = _BODY,
-    seconds: float = typer.Option(0.0, "--seconds", "-s", help="Simulated seconds to let the body settle first, all motors at default."),
+    seconds: float = typer.Option(0.0, "--seconds", "-s", help="Simulated seconds to run before the picture is taken (after --macro, if given)."),
     camera: str = typer.Option("", "--camera", help="A camera of the model (e.g. LeftEye); default: an outside view."),
     width: int = typer.Option(640, "--width", help="Picture width in pixels."),
     height: int = typer.Option(480, "--height", help="Picture height in pixels."),

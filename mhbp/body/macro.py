@@ -32,7 +32,11 @@ def parse_calls(value: Any, where: str = "macro-action") -> tuple[MicroCall, ...
             raise MicroActionError(f"{at}expected an object {{enabled, function, params}}, got {item!r}")
         unknown = sorted(set(item) - _KEYS)
         if unknown:
-            raise MicroActionError(f"{at}unknown key(s) {unknown}; a call has only {sorted(_KEYS)}")
+            raise MicroActionError(
+                f"{at}unknown key(s) {unknown}; a call has only {sorted(_KEYS)}",
+                hint="the thesis's 'action' text is never run: name the micro-action in 'function' and its parameters in 'params'"
+                if "action" in unknown else None,
+            )
         if "function" not in item:
             raise MicroActionError(f"{at}missing 'function' (e.g. \"function_0002\")")
         enabled = item.get("enabled", True)
