@@ -56,6 +56,11 @@ class ReplayResult:
         return self.difference is None
 
 
+def scratch_run_id(run_id: str) -> str:
+    """The graph run key a replay of ``run_id`` projects into."""
+    return SCRATCH_PREFIX + run_id
+
+
 def resolve_log(target: str) -> Path:
     """``experiment-08`` → the shipped ``data/logs/experiment-08.mcap``; anything else is a path."""
     from mhbp.paths import LOGS_DIR
@@ -126,9 +131,11 @@ def replay(
     driver: Any = None,
     database: str | None = None,
     on_step: Callable[[Any], None] | None = None,
+    keep_scratch: bool = False,
 ) -> ReplayResult:
     """Replay the log at ``path``; see the module docstring. Raises :class:`ReplayMismatchError`
-    (before replaying) on a version or body mismatch; a divergence is in the result."""
+    (before replaying) on a version or body mismatch; a divergence is in the result.
+    ``keep_scratch`` leaves the scratch graph (run key :func:`scratch_run_id`) for the caller to inspect and drop."""
     from recorders.reader import open_log
 
     path = Path(path)
@@ -165,7 +172,9 @@ def replay(
     database = database or "neo4j"
     wall0 = time.perf_counter()
     try:
-        result.compared, result.difference, replayed = _run(config, body, header, logged, ended, driver, database, on_step)
+        result.compared, result.difference, replayed = _run(
+            config, body, header, logged, ended, driver, database, on_step, keep_scratch
+        )
         result.events.extend(replayed)
     finally:
         result.wall_seconds = time.perf_counter() - wall0
@@ -176,7 +185,7 @@ def replay(
 
 def _run(
     config: Any, body: Any, header: RunStarted, logged: list[Event], ended: RunEnded | None,
-    driver: Any, database: str, on_step: Callable[[Any], None] | None,
+    driver: Any, database: str, on_step: Callable[[Any], None] | None, keep_scratch: bool = False,
 ) -> tuple[int, Difference | None, list[Event]]:
     """Run the agent loop against the log; returns (events compared, first difference, replayed events)."""
     from mhbp.agent import Agent
@@ -185,16 +194,17 @@ def _run(
     from mhbp.ids import IdCounter
     from projections.graph import GraphProjector
 
-    scratch = SCRATCH_PREFIX + header.run_id
+    scratch = scratch_run_id(header.run_id)
     inner = GraphProjector(driver, database=database)
     inner.drop(scratch)
     try:
         controller = Controller(body, config)
         sink = CheckingSink(logged[:-1] if ended is not None else logged)
         stop = _stopper(sink, controller, logged, ended)
+        projector = RenamingProjector(inner, scratch)
         agent = Agent(
             config=config, seed=header.seed, header=header, controller=controller, writer=sink,
-            projector=RenamingProjector(inner, scratch), graph=GraphReader(driver, database, scratch),
+            projector=projector, graph=GraphReader(driver, database, scratch),
             ids=IdCounter(), inputs=external_inputs(config, logged), stop=stop, on_step=on_step,
         )
         try:
@@ -210,14 +220,16 @@ def _run(
                     check(index, logged[index], final)
                 except Diverged as exc:
                     return index, exc.difference, replayed
-                replayed = [*replayed, final]
-                return index + 1, None, replayed
+                projector.process_event(index, final)  # as the recorder does when it closes the log
+                projector.flush()
+                return index + 1, None, [*replayed, final]
         if sink.count < len(logged) - (1 if ended is not None else 0):
             index = sink.count
             return index, Difference(index, logged[index].KIND, "<length>", logged[index].KIND, f"<{index} events>"), replayed
         return 1 + len(replayed), None, replayed
     finally:
-        inner.drop(scratch)
+        if not keep_scratch:
+            inner.drop(scratch)
 
 
 def _stopper(sink: CheckingSink, controller: Any, logged: list[Event], ended: RunEnded | None) -> Callable[[], bool]:
