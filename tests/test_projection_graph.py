@@ -158,3 +158,96 @@ def test_no_server_is_a_clear_error() -> None:
             GraphProjector(driver, DB)
     finally:
         driver.close()
+
+
+class _Proxy:
+    """A loopback TCP forwarder to the real server that the test can cut, like a lost server."""
+
+    def __init__(self, host: str, port: int) -> None:
+        import socket
+        import threading
+
+        self._target = (host, port)
+        self._server = socket.create_server(("127.0.0.1", 0))
+        self.port = self._server.getsockname()[1]
+        self._socks: list = []
+        self._lock = threading.Lock()
+        self._open = True
+        threading.Thread(target=self._accept, daemon=True).start()
+
+    def _accept(self) -> None:
+        import socket
+        import threading
+
+        while True:
+            try:
+                client, _ = self._server.accept()
+            except OSError:
+                return
+            if not self._open:
+                client.close()
+                return
+            upstream = socket.create_connection(self._target)
+            with self._lock:
+                self._socks += [client, upstream]
+            for a, b in ((client, upstream), (upstream, client)):
+                threading.Thread(target=self._pump, args=(a, b), daemon=True).start()
+
+    @staticmethod
+    def _pump(src, dst) -> None:  # noqa: ANN001
+        try:
+            while data := src.recv(65536):
+                dst.sendall(data)
+        except OSError:
+            pass
+        finally:
+            for s in (src, dst):
+                try:
+                    s.close()
+                except OSError:
+                    pass
+
+    def cut(self) -> None:
+        import socket
+
+        self._open = False
+        try:
+            self._server.shutdown(socket.SHUT_RDWR)  # wakes the blocked accept()
+        except OSError:
+            pass
+        self._server.close()
+        with self._lock:
+            for s in self._socks:
+                try:
+                    s.shutdown(socket.SHUT_RDWR)
+                    s.close()
+                except OSError:
+                    pass
+
+
+def test_lost_server_is_a_clear_error_and_the_next_run_resumes(projector, neo4j_driver, neo4j_settings, run_id) -> None:
+    import neo4j
+    from urllib.parse import urlparse
+
+    events = list(_synthetic.events(run_id, 1500, seed=9))
+    _feed(projector, events)
+    clean = projector.fingerprint(run_id)
+    projector.drop(run_id)
+    target = urlparse(neo4j_settings.uri)
+    proxy = _Proxy(target.hostname, target.port or 7687)
+    driver = neo4j.GraphDatabase.driver(f"bolt://127.0.0.1:{proxy.port}", auth=(neo4j_settings.username, neo4j_settings.password),
+                                        max_transaction_retry_time=1, connection_timeout=2)
+    try:
+        p = GraphProjector(driver, DB, batch_size=50)
+        with pytest.raises(Neo4jUnavailableError, match=r"lost the Neo4j server .* up to event \d+"):
+            for i, e in enumerate(events):
+                p.process_event(i, e)
+                if i == 700:
+                    proxy.cut()
+    finally:
+        driver.close()
+    stored = projector.position(run_id)
+    assert stored is not None and 0 < stored < 700
+    resumed = GraphProjector(neo4j_driver, DB, batch_size=50)
+    _feed(resumed, events)
+    assert resumed.fingerprint(run_id) == clean
