@@ -10,8 +10,9 @@ duplicates, and every write is a ``MERGE`` on ``(run, id)``, so replaying an eve
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypeVar
 
 import neo4j
 from recorders.events import (
@@ -26,8 +27,10 @@ from recorders.events import (
 from mhbp import cypher
 from mhbp.errors import GraphError, LogError, Neo4jUnavailableError
 from projections import _rows
-from projections._chain import Key, plan_chain
+from projections._chain import ChainPlan, Key, plan_chain
 from projections.base import canonical_json, check_header, graph_options, parameters
+
+T = TypeVar("T")
 
 DEFAULT_BATCH_SIZE = 2000
 """Events per transaction: a few MB of parameters, far inside the server's transaction memory."""
@@ -212,7 +215,7 @@ class GraphProjector:
 class _Batch:
     """The transaction function of one flush: pure writes from prepared parameters (retry-safe)."""
 
-    def __init__(self, run: _RunState, chain: Any, generic: Any) -> None:
+    def __init__(self, run: _RunState, chain: ChainPlan, generic: ChainPlan) -> None:
         self.run, self.chain, self.generic = run, chain, generic
 
     def __call__(self, tx: neo4j.ManagedTransaction) -> None:
@@ -242,7 +245,7 @@ class _Batch:
         ).consume()
 
 
-def _chain(tx: neo4j.ManagedTransaction, p: dict[str, Any], plan: Any, old_tail: Key | None,
+def _chain(tx: neo4j.ManagedTransaction, p: dict[str, Any], plan: ChainPlan, old_tail: Key | None,
            append: str, insert: str) -> None:
     for node_id in plan.inserts:
         tx.run(cypher.load(insert), {**p, "id": node_id, "tail": old_tail[1] if old_tail else None}).consume()
@@ -258,7 +261,7 @@ def _list(key: Key | None) -> list[int] | None:
     return None if key is None else [key[0], key[1]]
 
 
-def _guard(fn: Any, where: str, state: str = "") -> Any:
+def _guard(fn: Callable[[], T], where: str, state: str = "") -> T:
     """Run ``fn``; a lost or unreachable server becomes :class:`Neo4jUnavailableError`."""
     try:
         return fn()
