@@ -63,7 +63,7 @@ def open_driver(settings: Neo4jSettings) -> neo4j.Driver:
     except (neo4j.exceptions.ServiceUnavailable, neo4j.exceptions.DriverError, OSError) as exc:
         driver.close()
         raise Neo4jUnavailableError(
-            f"no Neo4j answers at {settings.uri}: {exc}",
+            f"no Neo4j answers at {settings.uri}: {' '.join(str(exc).split())}",  # the driver's text spans lines
             hint="start the local server with 'mhbp db start' or point NEO4J_URI at a running one",
         ) from None
     return driver

@@ -122,7 +122,7 @@ def load_body(name_or_path: str = "atlas") -> Body:
     try:
         model = mujoco.MjModel.from_xml_path(str(path))
     except ValueError as exc:
-        raise BodyError(f"MJCF file {path} cannot be loaded: {str(exc).strip()}") from None
+        raise BodyError(f"MJCF file {path} cannot be loaded: {' '.join(str(exc).split())}") from None  # MuJoCo's text spans lines
     data = mujoco.MjData(model)
     body = discover(name, path, hashlib.sha256(raw).hexdigest(), model, data)
     return body
