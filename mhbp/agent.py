@@ -18,8 +18,8 @@ Macro-actions wait in two queues, the Decision Engine's (a plan's first step, fa
 the timers' (baseline babbling and brainstorm); when both hold work the controller takes from
 them in turn, one macro-action each, so neither starves the other. The steps of a plan run back
 to back: after each one the projector is flushed and ``drifted(expected)`` asked; on drift the
-rest of the plan is dropped and the next cycle runs at the next Decision tick (ticks that fall
-while a plan runs are skipped). A timer does not add to its queue while ``MAX_PENDING``
+rest of the plan is dropped and the next cycle runs at the next Decision tick. A tick is skipped
+while a plan runs or while the previous cycle's fallback macro-actions have not started yet. A timer does not add to its queue while ``MAX_PENDING``
 macro-actions already wait there (it skips that tick), so the backlog stays bounded.
 """
 
@@ -297,7 +297,8 @@ class Agent:
 
     def _tick_decision(self, now: int) -> None:
         self._due["decision"] = _next_after(self._due["decision"], _ns(self.config.decision.interval_seconds), now)
-        if self._plan_active or self._cycle_waiting:
+        if self._plan_active or self._cycle_waiting or self._urgent:
+            # a plan runs, or the previous cycle's fallback has not started yet: skip this tick
             self.stats.skipped_ticks["decision"] += 1
             return
         per_cycle = self.config.perception.per_cycle
