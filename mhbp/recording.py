@@ -187,6 +187,10 @@ def record(
     database = database or "neo4j"
     try:
         controller = Controller(body, config)
+        if config.tutor.kind == "scripted":  # a body the task cannot look at (no such site) is refused now, not mid-run
+            from mhbp.engines.understanding import TUTOR_TASKS
+
+            TUTOR_TASKS.get(config.tutor.task)(controller)
         projector = _TimedProjector(GraphProjector(driver, database=database))
         projector.inner.drop(header.run_id)  # re-recording the same run starts from an empty graph
         graph = GraphReader(driver, database, header.run_id)
@@ -202,11 +206,16 @@ def record(
                 on_start(header, partial)
             wall0 = time.perf_counter()
             pace = _pacer(wall0) if realtime else None
-            agent = Agent(
-                config=config, seed=seed, header=header, controller=controller, writer=writer,
-                projector=projector, graph=graph, ids=IdCounter(), inputs=server, stop=stopper,
-                pace=pace, on_step=on_step,
-            )
+            try:
+                agent = Agent(
+                    config=config, seed=seed, header=header, controller=controller, writer=writer,
+                    projector=projector, graph=graph, ids=IdCounter(), inputs=server, stop=stopper,
+                    pace=pace, on_step=on_step,
+                )
+            except BaseException:  # a config the engines refuse (unknown motor, …): nothing ran, keep no file
+                writer.close()
+                partial.unlink(missing_ok=True)
+                raise
             try:
                 stats = agent.run()
             except BaseException as exc:
