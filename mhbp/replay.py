@@ -17,6 +17,7 @@ event where it happens. A truncated log (a killed recorder) is replayed up to it
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -148,12 +149,9 @@ def replay(
     if not status.complete:
         notes.append(f"the log is truncated ({status.message}); replaying up to its last event {len(logged) - 1}")
 
-    from mhbp.recording import make_header
-
-    try:
-        check(0, header, make_header(config, header.seed, body))
-    except Diverged as exc:
-        result.difference = exc.difference
+    difference = _check_header(header, config, body)
+    if difference is not None:
+        result.difference = difference
         return result
 
     ended = logged[-1] if isinstance(logged[-1], RunEnded) and len(logged) > 1 else None
@@ -181,6 +179,22 @@ def replay(
         if own_driver:
             driver.close()
     return result
+
+
+def _check_header(header: RunStarted, config: Any, body: Any) -> Difference | None:
+    """Event 0 rebuilt from its own config, seed and body must equal the logged one; a run id
+    of the derived form (``<experiment>-s<seed>-<hash>``) must also be the hash of that config."""
+    from mhbp.recording import make_header, run_id_for
+
+    rebuilt = dataclasses.replace(make_header(config, header.seed, body), run_id=header.run_id)
+    try:
+        check(0, header, rebuilt)
+    except Diverged as exc:
+        return exc.difference
+    derived = run_id_for(config, header.seed, body.sha256)
+    if header.run_id != derived and header.run_id.startswith(f"{header.experiment}-s{header.seed}-"):
+        return Difference(0, header.KIND, "run_id", header.run_id, derived)
+    return None
 
 
 def _run(
