@@ -20,18 +20,23 @@ SEED = 1
 """The seed of every shipped log."""
 
 SHIPPED: dict[str, float] = {
-    "baseline": 20.0,
-    "experiment-01": 30.0,
-    "experiment-02": 30.0,
-    "experiment-03": 30.0,
-    "experiment-04": 30.0,
-    "experiment-05": 30.0,
-    "experiment-06": 30.0,
-    "experiment-07": 30.0,
-    "experiment-08": 30.0,
-    "experiment-09": 30.0,
-    "experiment-10": 30.0,
-    "experiment-11": 30.0,
+    # no Decision Engine result of its own in the thesis: a short run shows every engine acting
+    "baseline": 10.0,
+    # experiments 1-4, 6 and 7: the thesis's Decision Engine cannot decide (no similar states);
+    # 15 s is 15 Decision cycles with babbling, brainstorming, tutor rewards (and pain from 7)
+    "experiment-01": 15.0,
+    "experiment-02": 15.0,
+    "experiment-03": 15.0,
+    "experiment-04": 15.0,
+    # more perception: similar states start to appear only after about 12 s
+    "experiment-05": 20.0,
+    "experiment-06": 15.0,
+    "experiment-07": 15.0,
+    # 8-11: similar states, paths and their values, decisions (or not) need the longer memory
+    "experiment-08": 25.0,
+    "experiment-09": 25.0,
+    "experiment-10": 25.0,
+    "experiment-11": 25.0,
 }
 """Experiment → simulated seconds of its shipped log."""
 
