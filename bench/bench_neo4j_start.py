@@ -1,6 +1,6 @@
 """Time the local Neo4j: cold install + start, first start on a warm cache, and a warm restart.
 
-    .venv/bin/python bench/bench_neo4j_start.py          # warm cache only (no download)
+    .venv/bin/python bench/bench_neo4j_start.py          # warm cache only (no download), --repeats 3
     .venv/bin/python bench/bench_neo4j_start.py --cold   # also a cold start: empty cache and Maven repo
 
 Everything runs in temporary folders on free ports, side by side in one run; nothing of the user's
@@ -32,12 +32,20 @@ def _config(home: Path, cache: Path) -> ServerConfig:
     return ServerConfig(home=home, cache=cache, bolt_port=_free_port(), http_port=_free_port())
 
 
-def _timed_start(cfg: ServerConfig) -> float:
+def _cpu_seconds(pid: int) -> float:
+    """User + system CPU time the process has used so far."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _timed_start(cfg: ServerConfig) -> tuple[float, float]:
+    """Wall seconds until Bolt answered, and the server JVM's CPU seconds by then."""
     began = time.monotonic()
-    neo4j_server.start_server(cfg, progress=lambda _m: None)
+    st = neo4j_server.start_server(cfg, progress=lambda _m: None)
     took = time.monotonic() - began
+    cpu = _cpu_seconds(st.pid) if st.pid else float("nan")
     neo4j_server.stop_server(cfg)
-    return took
+    return took, cpu
 
 
 def _du(path: Path) -> int:
@@ -47,9 +55,10 @@ def _du(path: Path) -> int:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cold", action="store_true", help="also time a start with an empty cache and Maven repository")
+    parser.add_argument("--repeats", type=int, default=3, help="warm restarts to time (the median is shown)")
     args = parser.parse_args()
     base = Path(tempfile.mkdtemp(prefix="mhbp-bench-neo4j-"))
-    rows: list[tuple[str, float]] = []
+    rows: list[tuple[str, tuple[float, float]]] = []
     try:
         if args.cold:
             cache = base / "cold-cache"
@@ -60,12 +69,15 @@ def main() -> None:
         cache = paths.cache_dir()
         home = base / "warm-home"
         rows.append(("warm cache, first start (new data, sets password)", _timed_start(_config(home, cache))))
-        rows.append(("warm restart (existing data)", _timed_start(_config(home, cache))))
+        restarts = sorted(_timed_start(_config(home, cache)) for _ in range(max(1, args.repeats)))
+        rows.append((f"warm restart (existing data), median of {len(restarts)}", restarts[len(restarts) // 2]))
         print(f"install size (shared cache): {_du(install_root(cache)) / 1e6:.1f} MB")
         print(f"Neo4j {neo4j_server.NEO4J_VERSION}, APOC {neo4j_server.APOC_VERSION}")
-        reference = rows[-1][1]
-        for name, seconds in rows:
-            print(f"{name:58s} {seconds:7.1f} s   {seconds / reference:5.2f}x warm restart")
+        reference = rows[-1][1][0]
+        print(f"{'':58s} {'wall s':>8s} {'JVM CPU s':>10s}  wall vs warm restart")
+        for name, (seconds, cpu) in rows:
+            print(f"{name:58s} {seconds:8.1f} {cpu:10.1f}  {seconds / reference:5.2f}x")
+        print(f"load average at the end: {os.getloadavg()[0]:.1f} (1 min)")
     finally:
         shutil.rmtree(base, ignore_errors=True)
 

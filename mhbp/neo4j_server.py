@@ -24,21 +24,18 @@ import sys
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import neo4j
 
-from mhbp import paths
+from mhbp._neo4j_config import DEFAULT_BOLT_PORT, DEFAULT_HTTP_PORT, ServerConfig, write_conf
 from mhbp._neo4j_install import APOC_VERSION, NEO4J_VERSION, Install, ensure_installed, find_java
 from mhbp._neo4j_proc import is_server, last_error, port_answers, port_in_use, terminate
 from mhbp.errors import ServerError
 from mhbp.graphdb import Neo4jSettings
 
 USERNAME = "neo4j"
-DEFAULT_BOLT_PORT = 7687
-DEFAULT_HTTP_PORT = 7474
-START_TIMEOUT_S = 180.0
 STOP_TIMEOUT_S = 60.0
 
 _JVM_FLAGS = (
@@ -56,66 +53,6 @@ _JVM_FLAGS = (
 
 def _progress_to_stderr(message: str) -> None:
     print(message, file=sys.stderr, flush=True)
-
-
-def _port_from_env(name: str, default: int) -> int:
-    raw = os.environ.get(name)
-    if raw is None or raw.strip() == "":
-        return default
-    try:
-        port = int(raw)
-    except ValueError:
-        port = -1
-    if not 1 <= port <= 65535:
-        raise ServerError(f"{name}={raw!r} is not a TCP port", hint=f"set {name} to a number from 1 to 65535, or unset it for {default}")
-    return port
-
-
-@dataclass(frozen=True)
-class ServerConfig:
-    """Where the local server lives and how it listens; ``from_env()`` reads the environment."""
-
-    home: Path
-    cache: Path
-    bolt_port: int = DEFAULT_BOLT_PORT
-    http_port: int = DEFAULT_HTTP_PORT
-    heap_initial: str = "1g"
-    heap_max: str = "2g"
-    pagecache: str = "512m"
-    start_timeout: float = START_TIMEOUT_S
-    extra_jvm: tuple[str, ...] = field(default=())
-
-    @classmethod
-    def from_env(cls) -> ServerConfig:
-        bolt = _port_from_env("MHBP_BOLT_PORT", DEFAULT_BOLT_PORT)
-        http = _port_from_env("MHBP_HTTP_PORT", DEFAULT_HTTP_PORT)
-        if bolt == http:
-            raise ServerError(f"MHBP_BOLT_PORT and MHBP_HTTP_PORT are both {bolt}", hint="give Bolt and HTTP different ports")
-        return cls(home=paths.data_home() / "neo4j", cache=paths.cache_dir(), bolt_port=bolt, http_port=http)
-
-    @property
-    def conf_dir(self) -> Path:
-        return self.home / "conf"
-
-    @property
-    def data_dir(self) -> Path:
-        return self.home / "data"
-
-    @property
-    def logs_dir(self) -> Path:
-        return self.home / "logs"
-
-    @property
-    def console_log(self) -> Path:
-        return self.logs_dir / "console.log"
-
-    @property
-    def state_file(self) -> Path:
-        return self.home / "run" / "state.json"
-
-    @property
-    def password_file(self) -> Path:
-        return self.home / "password"
 
 
 @dataclass(frozen=True)
@@ -179,34 +116,6 @@ def read_password(cfg: ServerConfig) -> str:
     return password
 
 
-def _write_conf(cfg: ServerConfig, install: Install) -> None:
-    cfg.conf_dir.mkdir(parents=True, exist_ok=True)
-    lines = [
-        "# Written by mhbp at every 'mhbp db start'; edits are overwritten.",
-        "server.default_listen_address=127.0.0.1",
-        "server.default_advertised_address=127.0.0.1",
-        "server.bolt.enabled=true",
-        f"server.bolt.listen_address=127.0.0.1:{cfg.bolt_port}",
-        f"server.bolt.advertised_address=127.0.0.1:{cfg.bolt_port}",  # what Neo4j Browser connects to
-        "server.http.enabled=true",
-        f"server.http.listen_address=127.0.0.1:{cfg.http_port}",
-        f"server.http.advertised_address=127.0.0.1:{cfg.http_port}",
-        "server.https.enabled=false",
-        "dbms.security.auth_enabled=true",
-        "dbms.usage_report.enabled=false",
-        f"server.memory.heap.initial_size={cfg.heap_initial}",
-        f"server.memory.heap.max_size={cfg.heap_max}",
-        f"server.memory.pagecache.size={cfg.pagecache}",
-        f"server.directories.data={cfg.data_dir}",
-        f"server.directories.logs={cfg.logs_dir}",
-        f"server.directories.plugins={install.plugins}",
-        f"server.directories.run={cfg.home / 'run'}",
-        "dbms.security.procedures.unrestricted=apoc.*",
-        "",
-    ]
-    (cfg.conf_dir / "neo4j.conf").write_text("\n".join(lines), encoding="utf-8")
-
-
 def _neo4j_env(cfg: ServerConfig) -> dict[str, str]:
     env = dict(os.environ)
     env["NEO4J_HOME"] = str(cfg.home)
@@ -252,7 +161,7 @@ def start_server(cfg: ServerConfig | None = None, progress: Callable[[str], None
         _check_ports(cfg)
         for folder in (cfg.data_dir, cfg.logs_dir):
             folder.mkdir(parents=True, exist_ok=True)
-        _write_conf(cfg, install)
+        write_conf(cfg, install)
         if not (cfg.data_dir / "dbms" / "auth.ini").is_file() and not (cfg.data_dir / "databases").exists():
             _initialise(cfg, java, install)
         password = read_password(cfg)
@@ -303,7 +212,7 @@ def _wait_for_bolt(cfg: ServerConfig, proc: subprocess.Popen, password: str) -> 
                 f"Neo4j stopped while starting (exit code {code}); its log is {logs}" + (f": {reason}" if reason else ""),
                 hint="read that log; 'mhbp db reset --yes' starts over with an empty database",
             )
-        if port_answers(cfg.bolt_port) and _bolt_ready(cfg, password):
+        if port_answers(cfg.bolt_port) and _bolt_ready(cfg, cfg.bolt_port, password):
             return
         if time.monotonic() > deadline:
             terminate(proc.pid, cfg.home, STOP_TIMEOUT_S)
@@ -316,13 +225,14 @@ def _wait_for_bolt(cfg: ServerConfig, proc: subprocess.Popen, password: str) -> 
         time.sleep(0.5)
 
 
-def _bolt_ready(cfg: ServerConfig, password: str) -> bool:
-    with neo4j.GraphDatabase.driver(_uri(cfg.bolt_port), auth=(USERNAME, password)) as driver:
+def _bolt_ready(cfg: ServerConfig, port: int, password: str) -> bool:
+    """True when Bolt on ``port`` accepts the password; a refused password is a clear error."""
+    with neo4j.GraphDatabase.driver(_uri(port), auth=(USERNAME, password)) as driver:
         try:
             driver.verify_connectivity()
         except neo4j.exceptions.AuthError:
             raise ServerError(
-                f"the local Neo4j at {_uri(cfg.bolt_port)} refused the password in {cfg.password_file}",
+                f"the local Neo4j at {_uri(port)} refused the password in {cfg.password_file}",
                 hint="the password file does not belong to this database; 'mhbp db reset --yes' starts over",
             ) from None
         except (neo4j.exceptions.ServiceUnavailable, neo4j.exceptions.DriverError, OSError):
@@ -351,11 +261,14 @@ def server_status(cfg: ServerConfig | None = None) -> ServerStatus:
     if state is None:
         return ServerStatus(False, _uri(cfg.bolt_port), None, None, None, cfg.data_dir, cfg.console_log)
     uri = _uri(state["bolt_port"])
-    version, apoc = _versions(uri, read_password(cfg), cfg)
+    password = read_password(cfg)
+    if not _bolt_ready(cfg, state["bolt_port"], password):
+        return ServerStatus(True, uri, state["pid"], None, None, cfg.data_dir, cfg.console_log)
+    version, apoc = _versions(uri, password)
     return ServerStatus(True, uri, state["pid"], version, apoc, cfg.data_dir, cfg.console_log)
 
 
-def _versions(uri: str, password: str, cfg: ServerConfig) -> tuple[str | None, str | None]:
+def _versions(uri: str, password: str) -> tuple[str | None, str | None]:
     from mhbp.cypher import load
     from mhbp.graphdb import open_driver
 
@@ -402,6 +315,8 @@ def local_settings(start: bool = True, cfg: ServerConfig | None = None) -> Neo4j
 
 __all__ = [
     "APOC_VERSION",
+    "DEFAULT_BOLT_PORT",
+    "DEFAULT_HTTP_PORT",
     "NEO4J_VERSION",
     "ServerConfig",
     "ServerStatus",

@@ -193,3 +193,11 @@ def test_stop_then_reset(server: ServerConfig) -> None:
     result = CliRunner().invoke(app, ["db", "reset", "--yes"], env=_env(server))
     assert result.exit_code == 0, result.output
     assert not server.data_dir.exists() and not server.password_file.exists()
+
+
+def test_bad_port_variable(tmp_path: Path) -> None:
+    env = {"XDG_DATA_HOME": str(tmp_path), "MHBP_BOLT_PORT": "bolt", "MHBP_HTTP_PORT": str(_free_port())}
+    result = CliRunner().invoke(app, ["db", "start"], env=env)
+    assert result.exit_code != 0
+    assert "MHBP_BOLT_PORT='bolt' is not a TCP port" in result.output
+    assert not (tmp_path / "mhbp").exists()
