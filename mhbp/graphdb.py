@@ -12,7 +12,9 @@ from dataclasses import dataclass
 
 import neo4j
 
-from mhbp.errors import Neo4jUnavailableError
+from mhbp.errors import ConfigError, Neo4jUnavailableError
+
+BOLT_SCHEMES = ("bolt", "bolt+s", "bolt+ssc", "neo4j", "neo4j+s", "neo4j+ssc")
 
 
 @dataclass(frozen=True)
@@ -50,17 +52,38 @@ def resolve_settings(start_local: bool = True) -> Neo4jSettings:
 
 
 def open_driver(settings: Neo4jSettings) -> neo4j.Driver:
-    """A connected driver; an unreachable server or wrong credentials is a clear error."""
-    driver = neo4j.GraphDatabase.driver(settings.uri, auth=(settings.username, settings.password))
+    """A connected driver; a bad URI, an unreachable server, wrong credentials or a missing database
+    is a clear error."""
+    scheme = settings.uri.split("://", 1)[0] if "://" in settings.uri else ""
+    if scheme not in BOLT_SCHEMES:
+        raise ConfigError(
+            f"NEO4J_URI {settings.uri!r} is not a Bolt address (scheme must be one of {', '.join(BOLT_SCHEMES)})",
+            hint="e.g. NEO4J_URI=bolt://127.0.0.1:7687, or neo4j+s://… for Aura",
+        )
+    try:
+        driver = neo4j.GraphDatabase.driver(settings.uri, auth=(settings.username, settings.password))
+    except (neo4j.exceptions.ConfigurationError, ValueError) as exc:
+        raise ConfigError(f"NEO4J_URI {settings.uri!r} is not usable: {' '.join(str(exc).split())}") from None
     try:
         driver.verify_connectivity()
+        from mhbp.cypher import load
+
+        driver.execute_query(load("db_ping"), database_=settings.database)
     except neo4j.exceptions.AuthError:
         driver.close()
         raise Neo4jUnavailableError(
             f"Neo4j at {settings.uri} refused the credentials of user '{settings.username}'",
             hint="check NEO4J_USERNAME / NEO4J_PASSWORD, or unset NEO4J_URI to use the local server",
         ) from None
-    except (neo4j.exceptions.ServiceUnavailable, neo4j.exceptions.DriverError, OSError) as exc:
+    except neo4j.exceptions.ClientError as exc:  # after AuthError, which is a ClientError
+        driver.close()
+        if exc.code != "Neo.ClientError.Database.DatabaseNotFound":
+            raise
+        raise Neo4jUnavailableError(
+            f"Neo4j at {settings.uri} has no database {settings.database!r}",
+            hint="set NEO4J_DATABASE to an existing database, or unset it for 'neo4j'",
+        ) from None
+    except (neo4j.exceptions.ServiceUnavailable, neo4j.exceptions.DriverError, OSError, ValueError) as exc:
         driver.close()
         raise Neo4jUnavailableError(
             f"no Neo4j answers at {settings.uri}: {' '.join(str(exc).split())}",  # the driver's text spans lines
