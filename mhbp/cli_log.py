@@ -35,7 +35,8 @@ def info(file: Path = _FILE) -> None:
     """Summarise a log: run header, events per kind, simulated duration, complete or truncated.
 
     A log whose writer was killed has no footer: it is reported as "truncated after event N",
-    with the number of events that are still readable.
+    with the number of events that are still readable. A log this mHBP cannot read (an unknown
+    event kind, a newer schema version) is summarised, then refused with a non-zero exit.
     """
     from recorders.reader import open_log
     from recorders.versions import version_mismatches
@@ -60,6 +61,25 @@ def info(file: Path = _FILE) -> None:
     typer.echo(f"events:      {status.count}")
     for kind, count in status.kinds.items():
         typer.echo(f"  {kind:<24}{count:>10}")
+    try:
+        _check_decodable(reader)
+    except MhbpError as exc:
+        _fail(exc)
+
+
+def _check_decodable(reader) -> None:  # noqa: ANN001 - recorders.reader.LogReader, imported lazily
+    """Decode the first event of every kind: an unknown kind or a newer schema version fails here
+    (the summary above stays readable) instead of in the next command that reads the log."""
+    from recorders.events import decode
+
+    seen: set[str] = set()
+    for index, kind, _, data in reader.raw():
+        if kind not in seen:
+            seen.add(kind)
+            try:
+                decode(kind, data)
+            except MhbpError as exc:
+                raise type(exc)(f"{reader.path}, event {index}: {exc.message}", hint=exc.hint) from None
 
 
 @log_app.command("cat")
