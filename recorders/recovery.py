@@ -29,10 +29,10 @@ def recover(source: Path, target: Path, *, force: bool = False) -> tuple[LogStat
     source, target = Path(source), Path(target)
     if target.exists() and source.exists() and os.path.samefile(source, target):
         raise LogError(f"{target}: the output would overwrite the input log; choose another OUT path")
+    if target.exists() and not target.is_file():
+        raise LogError(f"{target}: the output path exists and is not a regular file", hint="give a file name for OUT")
     if target.exists() and not force:
         raise LogError(f"{target}: the output file exists; pass --force to replace it")
-    if target.exists() and not target.is_file():
-        raise LogError(f"{target}: the output path exists and is not a regular file")
     if not target.parent.is_dir():
         raise LogError(f"{target.parent}: the output directory does not exist")
     try:
