@@ -38,6 +38,10 @@ def record_command(
     output: Path = typer.Option(None, "-o", "--output", help="Log file to write (default: ./<run id>.mcap). Written as LOG.partial and renamed when the run ends."),
     realtime: bool = typer.Option(False, "--realtime", help="Pace the simulation to the wall clock, so a person can follow (and tutor) it."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar; print only the summary."),
+    run_id: str = typer.Option(
+        None, "--run-id",
+        help="Name of the run in the log and the graph (default: <experiment>-s<seed>-<hash of the config>). A graph already stored under it is replaced.",
+    ),
 ) -> None:
     """Run an experiment: the agent babbles, brainstorms, decides and is rewarded while every event
     goes to an MCAP log and, live, into the Neo4j graph. Ctrl-C ends the run cleanly (the log is complete)."""
@@ -47,7 +51,7 @@ def record_command(
     total = config.run.sim_seconds
     progress, on_step, on_start = _progress(total, quiet)
     with progress if progress is not None else _Null():
-        result = record(config, seed, out=output, realtime=realtime, on_step=on_step, on_start=on_start)
+        result = record(config, seed, out=output, realtime=realtime, on_step=on_step, on_start=on_start, run_id=run_id)
     _summary(result)
     if not result.completed:
         raise typer.Exit(130)

@@ -17,6 +17,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import signal
 import threading
 import time
@@ -79,13 +80,13 @@ def run_id_for(config: RunConfig, seed: int, body_sha256: str) -> str:
     return f"{config.experiment}-s{seed}-{digest}"
 
 
-def make_header(config: RunConfig, seed: int, body: Any) -> RunStarted:
-    """The run header (event 0) for ``config``, ``seed`` and a loaded body."""
+def make_header(config: RunConfig, seed: int, body: Any, run_id: str | None = None) -> RunStarted:
+    """The run header (event 0) for ``config``, ``seed`` and a loaded body (``run_id`` overrides the derived id)."""
     from recorders.versions import current_versions
 
     return RunStarted(
         t_ns=0,
-        run_id=run_id_for(config, seed, body.sha256),
+        run_id=run_id if run_id is not None else run_id_for(config, seed, body.sha256),
         experiment=config.experiment,
         seed=seed,
         config=config.to_dict(),
@@ -93,6 +94,15 @@ def make_header(config: RunConfig, seed: int, body: Any) -> RunStarted:
         body_sha256=body.sha256,
         versions=current_versions(),
     )
+
+
+_RUN_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,127}$")
+
+
+def check_run_id(run_id: str) -> None:
+    """A run id is 1–128 letters, digits, ``.``, ``_`` or ``-`` (it names files and graph keys)."""
+    if not isinstance(run_id, str) or not _RUN_ID.match(run_id):
+        raise ConfigError(f"run id {run_id!r} is not usable", hint="use letters, digits, '.', '_' or '-', e.g. my-run-1")
 
 
 def partial_path(out: Path) -> Path:
@@ -157,8 +167,14 @@ def record(
     stop: Callable[[], bool] | None = None,
     tutor_announce: Path | None = None,
     handle_sigint: bool = True,
+    run_id: str | None = None,
+    inputs: Any = None,
 ) -> RecordResult:
-    """Record one run; see the module docstring. ``driver``/``database`` default to ``resolve_settings()``."""
+    """Record one run; see the module docstring. ``driver``/``database`` default to ``resolve_settings()``.
+
+    ``run_id`` replaces the derived run id (two recordings with the same id and inputs give the same
+    bytes). ``inputs`` replaces the human tutor's socket with another :class:`~mhbp.tutor.InputSource`
+    (e.g. :class:`~mhbp.tutor.LogInputSource` to re-apply a log's tutor input)."""
     from mhbp.body import load_body
     from mhbp.body.controller import Controller
     from mhbp.graph_read import GraphReader
@@ -168,8 +184,10 @@ def record(
 
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ConfigError(f"--seed {seed!r} must be a non-negative whole number")
+    if run_id is not None:
+        check_run_id(run_id)
     body = load_body(config.body.path)
-    header = make_header(config, seed, body)
+    header = make_header(config, seed, body, run_id)
     out = Path(out) if out is not None else default_output(header)
     if out.is_dir():
         raise LogError(f"output {out} is a directory", hint="give a file name, e.g. -o run.mcap")
@@ -195,7 +213,7 @@ def record(
         projector.inner.drop(header.run_id)  # re-recording the same run starts from an empty graph
         graph = GraphReader(driver, database, header.run_id)
         tutor_ctx: Any = nullcontext(None)
-        if config.tutor.kind == "human":
+        if config.tutor.kind == "human" and inputs is None:
             from mhbp.tutor import TutorServer
 
             tutor_ctx = TutorServer(header.run_id, announce=tutor_announce)
@@ -209,7 +227,7 @@ def record(
             try:
                 agent = Agent(
                     config=config, seed=seed, header=header, controller=controller, writer=writer,
-                    projector=projector, graph=graph, ids=IdCounter(), inputs=server, stop=stopper,
+                    projector=projector, graph=graph, ids=IdCounter(), inputs=inputs if inputs is not None else server, stop=stopper,
                     pace=pace, on_step=on_step,
                 )
             except BaseException:  # a config the engines refuse (unknown motor, …): nothing ran, keep no file

@@ -27,6 +27,7 @@ from mhbp.paths import data_home
 __all__ = [
     "InputSource",
     "LogInputSource",
+    "inputs_from_log",
     "TutorRejected",
     "TutorReward",
     "TutorServer",
@@ -191,6 +192,23 @@ def send_reward(value: float, note: str = "", *, announce: Path | None = None, t
 
 
 # ---------------------------------------------------------------------- replay
+
+
+def inputs_from_log(events: Iterable[object]) -> list[tuple[int, TutorInput]]:
+    """The tutor input a recording applied, from its events: ``FeedbackGiven(source="tutor")`` with a
+    run whose tutor is human, and every ``InputRejected``, as ``(t_ns, item)`` in log order."""
+    from recorders.events import FeedbackGiven, InputRejected, RunStarted
+
+    items: list[tuple[int, TutorInput]] = []
+    human = False
+    for event in events:
+        if isinstance(event, RunStarted):
+            human = event.config.get("tutor", {}).get("kind") == "human"
+        elif isinstance(event, FeedbackGiven) and event.source == "tutor" and human:
+            items.append((event.t_ns, TutorReward(event.value, event.note)))
+        elif isinstance(event, InputRejected):
+            items.append((event.t_ns, TutorRejected(event.reason, event.size)))
+    return items
 
 
 class LogInputSource:

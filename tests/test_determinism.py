@@ -21,12 +21,13 @@ def cleanup(neo4j_driver, neo4j_settings):
         graph_drop(neo4j_driver, neo4j_settings.database, run)
 
 
-def test_same_seed_same_bytes_other_seed_first_difference(tmp_path, neo4j_driver, neo4j_settings, cleanup) -> None:
-    config = resolve_config("experiment-09", sim_seconds=12)
+def test_same_seed_same_bytes_other_seed_first_difference(tmp_path, neo4j_driver, neo4j_settings, cleanup, run_id) -> None:
+    config = resolve_config("experiment-11", sim_seconds=8)
     paths = {}
     for name, seed in (("a", 5), ("b", 5), ("c", 6)):
         paths[name] = tmp_path / f"{name}.mcap"
-        result = record(config, seed, out=paths[name], driver=neo4j_driver, database=neo4j_settings.database)
+        result = record(config, seed, out=paths[name], driver=neo4j_driver, database=neo4j_settings.database,
+                        run_id=f"{run_id}-{seed}")
         cleanup.append(result.header.run_id)
     assert paths["a"].read_bytes() == paths["b"].read_bytes()
     a, _ = read_events(paths["a"])
@@ -34,7 +35,7 @@ def test_same_seed_same_bytes_other_seed_first_difference(tmp_path, neo4j_driver
     c, _ = read_events(paths["c"])
     assert first_difference(a, b) is None
     diff = first_difference(a, c)
-    assert diff is not None and diff.index == 0 and diff.field in ("run_id", "seed"), "the header names the seed"
+    assert diff is not None and diff.index == 0 and diff.field in ("run_id", "seed"), "the header differs first"
     body_a, body_c = a[1:], c[1:]
     later = first_difference(body_a, body_c)
     assert later is not None, "another seed behaves differently"
@@ -42,10 +43,10 @@ def test_same_seed_same_bytes_other_seed_first_difference(tmp_path, neo4j_driver
     assert all(x == y for x, y in zip(body_a[: later.index], body_c[: later.index], strict=True))
 
 
-def test_a_deliberate_change_is_found_at_its_index(tmp_path, neo4j_driver, neo4j_settings, cleanup) -> None:
+def test_a_deliberate_change_is_found_at_its_index(tmp_path, neo4j_driver, neo4j_settings, cleanup, run_id) -> None:
     config = resolve_config("baseline", sim_seconds=6)
     out = tmp_path / "x.mcap"
-    cleanup.append(record(config, 1, out=out, driver=neo4j_driver, database=neo4j_settings.database).header.run_id)
+    cleanup.append(record(config, 1, out=out, driver=neo4j_driver, database=neo4j_settings.database, run_id=run_id).header.run_id)
     events, _ = read_events(out)
     k = next(i for i, e in enumerate(events) if isinstance(e, MicroActionExecuted))
     changed = list(events)

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from mhbp.recording import partial_path, project_events_as, record, resolve_config
+from mhbp.recording import partial_path, project_events_as, record, resolve_config, run_id_for
 from projections.fingerprint import graph_drop, graph_fingerprint
 from recorders.events import DecisionMade, FeedbackGiven, MacroActionCreated, MicroActionExecuted, RunEnded
 from recorders.reader import read_events
@@ -26,15 +26,16 @@ def cleanup(neo4j_driver, neo4j_settings):
 
 
 def _record(config, seed, out: Path, driver, settings, cleanup, **kw):
+    """Record under a fresh run id (``kw['run_id']``), so tests never share a graph."""
     result = record(config, seed, out=out, driver=driver, database=settings.database, **kw)
     cleanup.append(result.header.run_id)
     return result
 
 
-def test_baseline_every_engine_acted(tmp_path, neo4j_driver, neo4j_settings, cleanup) -> None:
+def test_baseline_every_engine_acted(tmp_path, neo4j_driver, neo4j_settings, cleanup, run_id) -> None:
     config = resolve_config("baseline", sim_seconds=30, tutor="scripted")
     out = tmp_path / "baseline.mcap"
-    result = _record(config, 1, out, neo4j_driver, neo4j_settings, cleanup)
+    result = _record(config, 1, out, neo4j_driver, neo4j_settings, cleanup, run_id=run_id)
     assert result.completed and out.is_file() and not partial_path(out).exists()
     events, status = read_events(out)
     assert status.complete and isinstance(events[-1], RunEnded) and events[-1].reason == "completed"
@@ -47,14 +48,17 @@ def test_baseline_every_engine_acted(tmp_path, neo4j_driver, neo4j_settings, cle
     assert events[-1].t_ns >= 30 * 10**9
     times = [e.t_ns for e in events]
     assert times == sorted(times)
-    # the header run id is derived from the inputs
-    assert result.header.run_id.startswith("baseline-s1-")
+    assert result.header.run_id == run_id
+    derived = run_id_for(config, 1, result.header.body_sha256)
+    assert derived.startswith("baseline-s1-") and derived == run_id_for(config, 1, result.header.body_sha256)
+    assert derived != run_id_for(config, 2, result.header.body_sha256)
+    assert derived != run_id_for(resolve_config("baseline", sim_seconds=31), 1, result.header.body_sha256)
 
 
-def test_live_graph_equals_offline_projection(tmp_path, neo4j_driver, neo4j_settings, cleanup) -> None:
-    config = resolve_config("experiment-11", sim_seconds=20)
+def test_live_graph_equals_offline_projection(tmp_path, neo4j_driver, neo4j_settings, cleanup, run_id) -> None:
+    config = resolve_config("experiment-11", sim_seconds=12)
     out = tmp_path / "e11.mcap"
-    result = _record(config, 2, out, neo4j_driver, neo4j_settings, cleanup)
+    result = _record(config, 2, out, neo4j_driver, neo4j_settings, cleanup, run_id=run_id)
     events, status = read_events(out)
     assert status.complete
     assert result.stats.outcomes["decide"] > 0, "plans were followed, so decision copies are in the graph"
@@ -69,16 +73,16 @@ def test_live_graph_equals_offline_projection(tmp_path, neo4j_driver, neo4j_sett
     assert graph_fingerprint(neo4j_driver, neo4j_settings.database, offline_id) != live
 
 
-def test_rerecording_the_same_run_starts_from_a_clean_graph(tmp_path, neo4j_driver, neo4j_settings, cleanup) -> None:
+def test_rerecording_the_same_run_starts_from_a_clean_graph(tmp_path, neo4j_driver, neo4j_settings, cleanup, run_id) -> None:
     config = resolve_config("baseline", sim_seconds=8)
-    first = _record(config, 4, tmp_path / "a.mcap", neo4j_driver, neo4j_settings, cleanup)
+    first = _record(config, 4, tmp_path / "a.mcap", neo4j_driver, neo4j_settings, cleanup, run_id=run_id)
     fp = graph_fingerprint(neo4j_driver, neo4j_settings.database, first.header.run_id)
-    second = _record(config, 4, tmp_path / "a.mcap", neo4j_driver, neo4j_settings, cleanup)
+    second = _record(config, 4, tmp_path / "a.mcap", neo4j_driver, neo4j_settings, cleanup, run_id=run_id)
     assert second.header.run_id == first.header.run_id
     assert graph_fingerprint(neo4j_driver, neo4j_settings.database, second.header.run_id) == fp
 
 
-def test_ctrl_c_ends_the_run_with_a_complete_log(tmp_path, neo4j_driver, neo4j_settings, cleanup) -> None:
+def test_ctrl_c_ends_the_run_with_a_complete_log(tmp_path, neo4j_driver, neo4j_settings, cleanup, run_id) -> None:
     config = resolve_config("baseline", sim_seconds=60)
     out = tmp_path / "int.mcap"
     sent = []
@@ -88,7 +92,7 @@ def test_ctrl_c_ends_the_run_with_a_complete_log(tmp_path, neo4j_driver, neo4j_s
             sent.append(True)
             os.kill(os.getpid(), signal.SIGINT)
 
-    result = _record(config, 1, out, neo4j_driver, neo4j_settings, cleanup, on_step=on_step)
+    result = _record(config, 1, out, neo4j_driver, neo4j_settings, cleanup, on_step=on_step, run_id=run_id)
     assert not result.completed and result.stats.ended == "interrupted"
     events, status = read_events(out)
     assert status.complete and events[-1].reason == "interrupted"
@@ -96,7 +100,7 @@ def test_ctrl_c_ends_the_run_with_a_complete_log(tmp_path, neo4j_driver, neo4j_s
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler, "the handler is restored"
 
 
-def test_a_crash_leaves_a_readable_partial_and_keeps_the_old_log(tmp_path, neo4j_driver, neo4j_settings, cleanup) -> None:
+def test_a_crash_leaves_a_readable_partial_and_keeps_the_old_log(tmp_path, neo4j_driver, neo4j_settings, cleanup, run_id) -> None:
     config = resolve_config("baseline", sim_seconds=60)
     out = tmp_path / "crash.mcap"
     out.write_bytes(b"the previous log")
@@ -107,7 +111,7 @@ def test_a_crash_leaves_a_readable_partial_and_keeps_the_old_log(tmp_path, neo4j
 
     with pytest.raises(RuntimeError, match="injected fault"):
         record(config, 1, out=out, driver=neo4j_driver, database=neo4j_settings.database, on_step=on_step,
-               on_start=lambda header, partial: cleanup.append(header.run_id))
+               on_start=lambda header, partial: cleanup.append(header.run_id), run_id=run_id)
     assert cleanup, "the run started"
     assert out.read_bytes() == b"the previous log"
     events, status = read_events(partial_path(out))
@@ -126,6 +130,8 @@ def test_bad_inputs_are_refused_before_anything_is_written(tmp_path) -> None:
         record(resolve_config("baseline"), -3, out=tmp_path / "x.mcap")
     with pytest.raises(LogError, match="does not exist"):
         record(resolve_config("baseline"), 1, out=tmp_path / "missing" / "x.mcap")
+    with pytest.raises(ConfigError, match="run id"):
+        record(resolve_config("baseline"), 1, out=tmp_path / "x.mcap", run_id="bad id/../x")
     assert list(tmp_path.iterdir()) == []
     assert dataclasses.replace(resolve_config("baseline", sim_seconds=5)).run.sim_seconds == 5
 

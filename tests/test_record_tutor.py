@@ -6,13 +6,13 @@ import json
 import socket
 
 from mhbp.recording import record, resolve_config
-from mhbp.tutor import send_reward
+from mhbp.tutor import LogInputSource, inputs_from_log, send_reward
 from projections.fingerprint import graph_drop
 from recorders.events import FeedbackGiven, InputRejected, RunEnded
 from recorders.reader import read_events
 
 
-def test_tutor_reward_and_rejection_land_in_the_log(tmp_path, neo4j_driver, neo4j_settings) -> None:
+def test_tutor_reward_and_rejection_land_in_the_log(tmp_path, neo4j_driver, neo4j_settings, run_id) -> None:
     config = resolve_config("baseline", sim_seconds=8, tutor="human")
     announce = tmp_path / "tutor" / "current.json"
     out = tmp_path / "tutored.mcap"
@@ -33,7 +33,7 @@ def test_tutor_reward_and_rejection_land_in_the_log(tmp_path, neo4j_driver, neo4
                 conn.recv(200)
 
     result = record(config, 1, out=out, driver=neo4j_driver, database=neo4j_settings.database,
-                    on_step=on_step, tutor_announce=announce)
+                    on_step=on_step, tutor_announce=announce, run_id=run_id)
     try:
         assert result.completed
         events, status = read_events(out)
@@ -46,5 +46,10 @@ def test_tutor_reward_and_rejection_land_in_the_log(tmp_path, neo4j_driver, neo4
         assert all(r.t_ns >= done["bad"] for r in rejected)
         assert not announce.exists()
         assert result.stats.rejected_inputs == 2
+        # the tutor input is in the log, so re-applying it from there gives the same bytes
+        again = tmp_path / "again.mcap"
+        record(config, 1, out=again, driver=neo4j_driver, database=neo4j_settings.database, run_id=run_id,
+               inputs=LogInputSource(inputs_from_log(events)))
+        assert again.read_bytes() == out.read_bytes()
     finally:
         graph_drop(neo4j_driver, neo4j_settings.database, result.header.run_id)
