@@ -65,6 +65,12 @@ def _project(
             projectors["graph"] = GraphProjector(driver, database, batch_size=batch_size)
         if tables is not None:
             projectors["tables"] = TableProjector(tables)
+        from projections.fingerprint import graph_stats
+        from recorders.reader import open_log
+
+        run_id = open_log(log).header.run_id
+        graph_before = graph_stats(driver, database, run_id) if neo4j else ({}, {})
+        rows_before = projectors["tables"].counts(run_id) if tables is not None else {}
         result = project_log(log, projectors, progress=progress)
         typer.echo(f"log:    {log}")
         typer.echo(f"status: {result.status.message}")
@@ -77,28 +83,34 @@ def _project(
             start = min(-1 if p is None else p for p in result.before.values())
             typer.echo(f"applied events {start + 1}..{result.last_index} ({result.fed} events)")
         if "graph" in projectors:
-            _print_graph(driver, database, result.run_id)
+            _print_graph(driver, database, result.run_id, graph_before)
         if tables is not None:
             counts = projectors["tables"].counts(result.run_id)
             from projections._table_schema import TABLE_KINDS
 
-            typer.echo(f"tables in {tables}:")
+            typer.echo(f"tables in {tables} (total, written now):")
             for table, kind in TABLE_KINDS.items():
-                typer.echo(f"  {table:<14} {counts[kind]:>8} rows")
+                typer.echo(f"  {table:<20} {counts[kind]:>8} rows{_delta(counts[kind], rows_before.get(kind, 0))}")
     finally:
         if driver is not None:
             driver.close()
 
 
-def _print_graph(driver, database: str, run_id: str) -> None:  # noqa: ANN001
+def _delta(now: int, before: int) -> str:
+    return f" (+{now - before})" if now != before else ""
+
+
+def _print_graph(driver, database: str, run_id: str,  # noqa: ANN001
+                 before: tuple[dict[str, int], dict[str, int]] | None = None) -> None:
     from projections.fingerprint import graph_stats
 
     labels, types = graph_stats(driver, database, run_id)
-    typer.echo(f"graph ({database}):")
+    old_labels, old_types = before if before is not None else (labels, types)
+    typer.echo(f"graph ({database}){' (total, written now)' if before is not None else ''}:")
     for label, n in labels.items():
-        typer.echo(f"  {':' + label:<20} {n:>8} nodes")
+        typer.echo(f"  {':' + label:<20} {n:>8} nodes{_delta(n, old_labels.get(label, 0))}")
     for rel, n in types.items():
-        typer.echo(f"  {'[:' + rel + ']':<20} {n:>8} relationships")
+        typer.echo(f"  {'[:' + rel + ']':<20} {n:>8} relationships{_delta(n, old_types.get(rel, 0))}")
 
 
 def _fingerprint(run: str = _RUN) -> None:
