@@ -26,7 +26,7 @@ def test_project_prints_what_it_wrote_then_nothing_to_do(tmp_path, run_id, neo4j
     log = _synthetic.write_log(tmp_path / "r.mcap", _synthetic.events(run_id, 800, seed=3, created_rel=True))
     first = _mhbp("project", str(log), "--tables", str(tmp_path / "t"), "--no-progress")
     assert first.exit_code == 0, first.output
-    assert "applied events 0..799 (800 events)" in first.output
+    assert "applied events 0..799 (800 events)" in first.output and "(+" in first.output
     assert ":Perception" in first.output and "[:CREATED]" in first.output and "perceptions" in first.output
     assert (tmp_path / "t" / "perceptions" / f"{run_id}.parquet").is_file()
     fp = graph_fingerprint(neo4j_driver, neo4j_settings.database, run_id)

@@ -234,3 +234,24 @@ def test_a_bad_event_late_in_the_log_is_refused_before_writing(make, tmp_path, r
         project_log(path, {"p": p})
     assert p.position(run_id) is None
     assert sum(p.counts(run_id).values()) == 0
+
+
+def test_live_after_event_k_equals_offline_of_the_first_k(make, log, run_id) -> None:
+    """Live mode: flushed before each decision (as the recorder does), the store after event k is
+    what an offline projection of the first k events builds."""
+    events, _ = _read(log)
+    k = int(np.random.default_rng(5).integers(300, len(events) - 300))
+    live = make(batch_size=10_000)
+    for index, event in enumerate(events[: k + 1]):
+        live.process_event(index, event)
+        if event.KIND == "decision_made":
+            live.flush()
+    live.flush()
+    at_k = live.fingerprint(run_id)
+    live.drop(run_id)
+    offline = make(batch_size=10_000)
+    for index, event in enumerate(events[: k + 1]):
+        offline.process_event(index, event)
+    offline.flush()
+    assert offline.fingerprint(run_id) == at_k
+    assert offline.position(run_id) == k
