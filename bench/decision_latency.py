@@ -5,8 +5,8 @@ mix of nodes per simulated second: one macro-action, about six perceptions of 26
 reward 60 % of the time (+0.5 painless, -0.5 pain, +10 tutor), and one State, all in one
 State/Reward SEQUENCE chain. At each size it times ``DecisionEngine.cycle`` (median and p95 over
 ``--cycles`` cycles) and then the thesis's own path query (fig. 37: unbounded, undirected
-``[:SEQUENCE*]`` with the DISTINCT post-filter) from the same similar States, under a
-transaction timeout. The synthetic run is deleted at the end (batched), also on Ctrl-C.
+``[:SEQUENCE*]`` with the DISTINCT post-filter) from the first of the same similar States and
+from all of them, each under a transaction timeout. The synthetic run is deleted at the end (batched), also on Ctrl-C.
 
     NEO4J_URI=bolt://127.0.0.1:7687 NEO4J_USERNAME=neo4j NEO4J_PASSWORD=… \\
         .venv/bin/python bench/decision_latency.py [--sizes 10000,100000,1000000] [--cycles 30]
@@ -144,7 +144,7 @@ def main() -> int:
     synthetic = Synthetic(driver, database, run_id)
     print(f"run {run_id}; decision config: max_hops={config.decision.max_hops}, threshold="
           f"{config.decision.similarity_threshold}, state_perceptions={config.decision.state_perceptions}")
-    print(f"{'nodes':>9} | {'build s':>7} | {'similar':>7} | {'paths':>5} | {'cycle median':>12} | {'cycle p95':>9} | fig. 37 query (same starts)")
+    print(f"{'nodes':>9} | {'build s':>7} | {'similar':>7} | {'paths':>5} | {'cycle median':>12} | {'cycle p95':>9} | fig. 37, 1st start | fig. 37, all starts")
     try:
         for size in sizes:
             began = time.perf_counter()
@@ -160,9 +160,11 @@ def main() -> int:
                 result = engine.cycle(synthetic.second * 1_000_000_000, i + 1, ())
                 times.append((time.perf_counter() - t) * 1000)
             made = result.events[1]
-            thesis = thesis_query(driver, database, run_id, list(made.similar_states), args.thesis_timeout)
-            print(f"{synthetic.nodes:>9} | {built:>7.1f} | {len(made.similar_states):>7} | {len(made.candidates):>5} | "
-                  f"{statistics.median(times):>9.1f} ms | {percentile(times, 0.95):>6.1f} ms | {thesis}", flush=True)
+            starts = list(made.similar_states)
+            one = thesis_query(driver, database, run_id, starts[:1], args.thesis_timeout)
+            every = thesis_query(driver, database, run_id, starts, args.thesis_timeout)
+            print(f"{synthetic.nodes:>9} | {built:>7.1f} | {len(starts):>7} | {len(made.candidates):>5} | "
+                  f"{statistics.median(times):>9.1f} ms | {percentile(times, 0.95):>6.1f} ms | {one} | {every}", flush=True)
     finally:
         with driver.session(database=database) as session:
             session.run(cypher.load("decision_fixture_delete"), {"run": run_id}).consume()

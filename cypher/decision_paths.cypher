@@ -5,6 +5,8 @@
 // '>Reward' returns paths ending at a Reward and keeps expanding past it.
 // $starts: [{id, rank}] (rank = position in the similar-state order).
 // Total order: value desc, start rank, steps, node ids; at most $max_paths.
+// For each kept path also: the first State after its final Reward (walking the chain on to the
+// first State) with its action_ids, and the creation times of those Actions (the closing actions).
 UNWIND $starts AS st
 MATCH (s:State {run: $run, id: st.id})
 CALL apoc.path.expandConfig(s, {
@@ -14,16 +16,26 @@ CALL apoc.path.expandConfig(s, {
   maxLevel: $max_hops,
   uniqueness: 'NODE_PATH'
 }) YIELD path
-WITH st, path, nodes(path) AS ns, length(path) AS steps
-WITH st, steps, ns,
-     [n IN ns WHERE n:Reward | n.value] AS rewards
+WITH st, nodes(path) AS ns, length(path) AS steps
+WITH st, steps, ns, [n IN ns WHERE n:Reward | n.value] AS rewards
 WITH st, steps, ns, rewards,
-     reduce(acc = 0.0, v IN rewards | acc + v) - steps * $cost_per_step AS value
-RETURN st.id AS start, st.rank AS rank, steps, value, rewards,
-       [n IN ns | n.id] AS node_ids,
-       [n IN ns | CASE WHEN n:State THEN 'State' ELSE 'Reward' END] AS kinds,
-       [n IN ns | n.t_ns] AS times,
-       [n IN ns | coalesce(n.action_ids, [])] AS action_lists,
-       [n IN ns | n.action_id] AS reward_actions
-ORDER BY value DESC, rank ASC, steps ASC, node_ids ASC
+     reduce(acc = 0.0, v IN rewards | acc + v) - steps * $cost_per_step AS value,
+     [n IN ns | n.id] AS node_ids
+ORDER BY value DESC, st.rank ASC, steps ASC, node_ids ASC
 LIMIT $max_paths
+CALL (ns) {
+  WITH last(ns) AS end
+  OPTIONAL CALL apoc.path.expandConfig(end, {
+    relationshipFilter: $rel_filter, labelFilter: '/State', minLevel: 1, uniqueness: 'NODE_PATH', limit: 1
+  }) YIELD path
+  WITH last(nodes(path)) AS nxt
+  OPTIONAL MATCH (a:Action {run: $run}) WHERE a.id IN coalesce(nxt.action_ids, [])
+  WITH nxt, a ORDER BY a.id
+  RETURN nxt.id AS next_state, coalesce(nxt.action_ids, []) AS next_actions,
+         collect([a.id, a.t_ns]) AS next_action_times
+}
+RETURN st.id AS start, st.rank AS rank, steps, value, rewards, node_ids,
+       [n IN tail(ns) | coalesce(n.action_ids, [])] AS action_lists,
+       last(ns).t_ns AS end_t, last(ns).action_id AS end_action,
+       next_state, next_actions, next_action_times
+ORDER BY value DESC, rank ASC, steps ASC, node_ids ASC

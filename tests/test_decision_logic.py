@@ -57,12 +57,11 @@ def test_path_value_and_choice():
 
 
 def test_plan_steps_add_the_closing_action_that_earned_the_reward():
-    row = {"kinds": ["State", "Reward", "State", "Reward"], "node_ids": [1, 2, 3, 4],
-           "action_lists": [[], [], [11], []], "times": [0, 1, 2, 30], "reward_actions": [None, 11, None, None]}
+    row = {"node_ids": [1, 2, 3, 4], "action_lists": [[], [11], []], "end_t": 30, "end_action": None}
     nxt = _paths.NextState(40, (12, 13))
     steps = _paths.plan_steps(row, nxt, {12: 25, 13: 35})
     assert steps == [(11, 3), (12, 40)]  # 13 was created after the reward
-    assert _paths.plan_steps(row | {"reward_actions": [None, 11, None, 14]}, None, {}) == [(11, 3), (14, None)]
+    assert _paths.plan_steps(row | {"end_action": 14}, None, {}) == [(11, 3), (14, None)]
 
 
 def test_parse_calls_refuses_malformed_json():

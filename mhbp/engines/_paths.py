@@ -50,23 +50,20 @@ def plan_steps(row: Mapping[str, Any], next_state: NextState | None, action_time
     """The :data:`Step` list of one path row of ``decision_paths`` (see the module text)."""
     steps: list[Step] = []
     seen: set[int] = set()
-    kinds = row["kinds"]
-    for i in range(1, len(kinds)):
-        if kinds[i] != "State":
-            continue
-        for action in row["action_lists"][i]:
+    # action_lists holds the action_ids of every node after the start (Rewards have none)
+    for node, actions in zip(row["node_ids"][1:], row["action_lists"], strict=True):
+        for action in actions:
             if action not in seen:
                 seen.add(action)
-                steps.append((int(action), int(row["node_ids"][i])))
-    end_time = row["times"][-1]
+                steps.append((int(action), int(node)))
     if next_state is not None:
         for action in next_state.action_ids:
             created = action_times.get(action)
-            if action not in seen and created is not None and created <= end_time:
+            if action not in seen and created is not None and created <= row["end_t"]:
                 seen.add(action)
                 steps.append((action, next_state.id))
     else:
-        own = row["reward_actions"][-1]
+        own = row["end_action"]
         if own is not None and own not in seen:
             steps.append((int(own), None))
     return steps

@@ -130,6 +130,10 @@ class DecisionEngine:
         return self.ctx.graph.query("decision_current_perceptions", limit=self.d.state_perceptions)
 
     def _similar_states(self, values: dict[str, float], exclude_ids: tuple[int, ...], state_id: int) -> list[int]:
+        """Past States ranked by their cluster of matching readings (see ``_similarity``).
+
+        At most ``max_similar_states * state_perceptions`` matching readings are clustered, the
+        newest first, so a cycle's cost stays bounded however long the run has been going."""
         if not values:
             return []
         rows = self.ctx.graph.query(
@@ -139,7 +143,11 @@ class DecisionEngine:
             exclude=list(exclude_ids),
             limit=self.d.max_similar_states * self.d.state_perceptions,
         )
-        readings = [_similarity.Reading(int(r["id"]), str(r["name"]), int(r["t_ns"])) for r in rows]
+        found_rows = rows[0] if rows else {"ids": [], "names": [], "times": []}
+        readings = [
+            _similarity.Reading(int(i), str(n), int(t))
+            for i, n, t in zip(found_rows["ids"], found_rows["names"], found_rows["times"], strict=True)
+        ]
         window_ns = round(self.d.cluster_window_seconds * 1e9)
         ranked = _similarity.rank_clusters(_similarity.clusters(readings, window_ns), self.d.max_perception_name_count)
         found: dict[int, int] = {}
@@ -170,17 +178,12 @@ class DecisionEngine:
         )
         if not rows:
             return [], []
-        ends = {(r["times"][-1], r["node_ids"][-1]) for r in rows}
-        points = [{"key": i, "t_ns": t, "id": n} for i, (t, n) in enumerate(sorted(ends))]
-        key_of = {(p["t_ns"], p["id"]): p["key"] for p in points}
-        nexts: dict[int, _paths.NextState] = {}
-        for r in self.ctx.graph.query("decision_states_after", points=points):
-            nexts[int(r["key"])] = _paths.NextState(int(r["id"]), tuple(int(a) for a in (r["action_ids"] or [])))
-        closing = sorted({a for n in nexts.values() for a in n.action_ids})
-        times = {int(r["id"]): int(r["t_ns"]) for r in self.ctx.graph.query("decision_action_times", ids=closing)}
         built = []
         for r in rows:
-            nxt = nexts.get(key_of[(r["times"][-1], r["node_ids"][-1])])
+            nxt = None
+            if r["next_state"] is not None:
+                nxt = _paths.NextState(int(r["next_state"]), tuple(int(x) for x in r["next_actions"]))
+            times = {int(a): int(t) for a, t in r["next_action_times"] if a is not None}
             steps = _paths.plan_steps(r, nxt, times)
             built.append((_paths.candidate(r, steps, self.d.cost_per_step), int(r["rank"]), steps))
         built.sort(key=lambda b: _paths.order_key(b[0], b[1]))
