@@ -205,10 +205,6 @@ def record(
     database = database or "neo4j"
     try:
         controller = Controller(body, config)
-        if config.tutor.kind == "scripted":  # a body the task cannot look at (no such site) is refused now, not mid-run
-            from mhbp.engines.understanding import TUTOR_TASKS
-
-            TUTOR_TASKS.get(config.tutor.task)(controller)
         projector = _TimedProjector(GraphProjector(driver, database=database))
         projector.inner.drop(header.run_id)  # re-recording the same run starts from an empty graph
         graph = GraphReader(driver, database, header.run_id)
@@ -219,21 +215,21 @@ def record(
             tutor_ctx = TutorServer(header.run_id, announce=tutor_announce)
         with _interrupt_flag(handle_sigint) as interrupted, tutor_ctx as server:
             stopper = _any_of(interrupted, stop)
-            writer = LogWriter(partial, header, flush_seconds=config.run.flush_seconds)
+            sink = _LateSink()
+            pacer = _Pacer() if realtime else None
+            # Building the agent builds the engines: a config or body they refuse (unknown motor, a
+            # scripted task without its sites …) stops here, before any file exists.
+            agent = Agent(
+                config=config, seed=seed, header=header, controller=controller, writer=sink,
+                projector=projector, graph=graph, ids=IdCounter(), inputs=inputs if inputs is not None else server,
+                stop=stopper, pace=pacer, on_step=on_step,
+            )
+            writer = sink.inner = LogWriter(partial, header, flush_seconds=config.run.flush_seconds)
             if on_start is not None:
                 on_start(header, partial)
             wall0 = time.perf_counter()
-            pace = _pacer(wall0) if realtime else None
-            try:
-                agent = Agent(
-                    config=config, seed=seed, header=header, controller=controller, writer=writer,
-                    projector=projector, graph=graph, ids=IdCounter(), inputs=inputs if inputs is not None else server, stop=stopper,
-                    pace=pace, on_step=on_step,
-                )
-            except BaseException:  # a config the engines refuse (unknown motor, …): nothing ran, keep no file
-                writer.close()
-                partial.unlink(missing_ok=True)
-                raise
+            if pacer is not None:
+                pacer.wall0 = wall0
             try:
                 stats = agent.run()
             except BaseException as exc:
@@ -263,15 +259,28 @@ def _close(writer: Any, projector: Any, agent: Agent, ended: RunEnded) -> None:
         writer.close()
 
 
-def _pacer(wall0: float) -> Callable[[int], None]:
-    """Sleep so that simulated time does not run ahead of the wall clock (``--realtime``)."""
+class _Pacer:
+    """Sleeps so that simulated time does not run ahead of the wall clock (``--realtime``)."""
 
-    def pace(now_ns: int) -> None:
-        ahead = wall0 + now_ns / 1e9 - time.perf_counter()
+    def __init__(self) -> None:
+        self.wall0 = time.perf_counter()
+
+    def __call__(self, now_ns: int) -> None:
+        ahead = self.wall0 + now_ns / 1e9 - time.perf_counter()
         if ahead > 0:
             time.sleep(ahead)
 
-    return pace
+
+class _LateSink:
+    """The agent's writer, bound to the log file once the engines have accepted the config."""
+
+    inner: Any = None
+
+    def write(self, event: Event) -> int:
+        return self.inner.write(event)
+
+    def advance(self, t_ns: int) -> None:
+        self.inner.advance(t_ns)
 
 
 def _any_of(*checks: Callable[[], bool] | None) -> Callable[[], bool]:

@@ -82,3 +82,22 @@ def test_human_reward_and_unknown_task() -> None:
     assert (fb.value, fb.source, fb.note, fb.t_ns) == (10.0, "tutor", "good", 5)
     with pytest.raises(RegistryError, match="did you mean 'right_hand_above_head'"):
         _setup(_with(RunConfig(), "tutor", task="right_hand_above_hed"))
+
+
+def test_a_body_without_the_task_sites_is_refused_up_front(tmp_path) -> None:
+    from mhbp.errors import BodyError
+
+    arm = tmp_path / "arm.xml"
+    arm.write_text(
+        '<mujoco model="arm"><worldbody><body name="b" pos="0 0 0.5">'
+        '<joint name="shoulder" type="hinge" axis="0 1 0" range="-1.5 1.5" limited="true"/>'
+        '<geom type="capsule" fromto="0 0 0 0.3 0 0" size="0.04" mass="1"/></body></worldbody>'
+        '<actuator><position name="a" joint="shoulder" kp="50"/></actuator></mujoco>'
+    )
+    config = RunConfig()
+    controller = Controller(load_body(str(arm)), config)
+    ctx = EngineContext(config=config, rng=named_stream(1, "understanding"), graph=None, body=controller, ids=IdCounter())
+    with pytest.raises(BodyError, match="needs site\\(s\\) right_hand, head"):
+        UnderstandingEngine(ctx)
+    human = _with(config, "tutor", kind="human")
+    UnderstandingEngine(dataclasses.replace(ctx, config=human))  # a human tutor needs no sites

@@ -34,6 +34,7 @@ def _above_head(site: str) -> TutorTask:
         return float(body.site_position(site)[2]) > float(body.site_position("head")[2])
 
     met.__doc__ = f"the {site.replace('_', ' ')} is higher than the head"
+    met.sites = (site, "head")  # type: ignore[attr-defined]
     return met
 
 
@@ -46,6 +47,7 @@ def _both_hands(body: Controller) -> bool:
     return _above_head("right_hand")(body) and _above_head("left_hand")(body)
 
 
+_both_hands.sites = ("right_hand", "left_hand", "head")  # type: ignore[attr-defined]
 TUTOR_TASKS.register("both_hands_above_head", _both_hands)
 
 
@@ -60,6 +62,22 @@ class UnderstandingEngine:
         self.tutor_rng = tutor_rng if tutor_rng is not None else ctx.rng.spawn(1)[0]
         """The scripted tutor's own stream (the agent passes the run's ``tutor`` stream)."""
         self.task: TutorTask = TUTOR_TASKS.get(self.config.tutor.task)
+        if self.config.tutor.kind == "scripted":
+            self._check_sites()
+
+    def _check_sites(self) -> None:
+        """Refuse, before the run starts, a scripted task the body has no sites for."""
+        body = getattr(self.ctx.body, "body", None)
+        have = set(getattr(body, "sites", ()) or ())
+        missing = [s for s in getattr(self.task, "sites", ()) if s not in have]
+        if body is not None and missing:
+            from mhbp.errors import BodyError
+
+            raise BodyError(
+                f"the scripted tutor's task '{self.config.tutor.task}' needs site(s) {', '.join(missing)}, "
+                f"which body '{body.name}' does not have (sites: {', '.join(sorted(have)) or 'none'})",
+                hint="record with --tutor none or --tutor human, or add those sites to the MJCF",
+            )
 
     # ------------------------------------------------------------------ pain / painless
     def on_micro(self, event: MicroActionExecuted) -> list[FeedbackGiven]:
