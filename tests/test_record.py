@@ -132,7 +132,11 @@ def test_bad_inputs_are_refused_before_anything_is_written(tmp_path) -> None:
         record(resolve_config("baseline"), 1, out=tmp_path / "missing" / "x.mcap")
     with pytest.raises(ConfigError, match="run id"):
         record(resolve_config("baseline"), 1, out=tmp_path / "x.mcap", run_id="bad id/../x")
-    assert list(tmp_path.iterdir()) == []
+    bad_motor = resolve_config("baseline")
+    bad_motor = dataclasses.replace(bad_motor, micro_actions=dataclasses.replace(bad_motor.micro_actions, out_motors=("RArmShz",)))
+    with pytest.raises(ConfigError, match="did you mean 'RArmShx'"):
+        record(bad_motor, 1, out=tmp_path / "x.mcap", run_id="refused-run")
+    assert list(tmp_path.iterdir()) == [], "no log, no .partial"
     assert dataclasses.replace(resolve_config("baseline", sim_seconds=5)).run.sim_seconds == 5
 
 
