@@ -190,6 +190,10 @@ def test_stop_then_reset(server: ServerConfig) -> None:
     assert not st.running
     assert not Path(f"/proc/{pid}").exists() or "CommunityEntryPoint" not in Path(f"/proc/{pid}/cmdline").read_text(errors="replace")
     assert neo4j_server.stop_server(server) == "Neo4j is not running."
+    refused = CliRunner().invoke(app, ["db", "reset"], env=_env(server), input="n\n")
+    assert refused.exit_code != 0
+    assert "Delete every graph in" in refused.output
+    assert server.data_dir.is_dir() and server.password_file.is_file()
     result = CliRunner().invoke(app, ["db", "reset", "--yes"], env=_env(server))
     assert result.exit_code == 0, result.output
     assert not server.data_dir.exists() and not server.password_file.exists()
