@@ -333,23 +333,33 @@ class Agent:
         when ``explore_when_undecided``), ``brainstorm`` (or babble when it makes nothing),
         ``babble``; ``nothing`` does nothing."""
         if outcome == "perceive":
-            self._queue_action(self.babbling.babble(now, direction="in"), urgent=True)
+            self._fallback_babble(now, "in")
             if self.config.decision.explore_when_undecided:
                 self._explore(now)
         elif outcome == "brainstorm":
             self._explore(now)
         elif outcome == "babble":
-            self._queue_action(self.babbling.babble(now, direction=self._explore_direction()), urgent=True)
+            self._fallback_babble(now, self._explore_direction())
+
+    def _fallback_babble(self, now: int, direction: str | None) -> bool:
+        """A babble the Decision Engine asked for (none when babbling is disabled)."""
+        if not self.config.babbling.enabled:
+            return False
+        return self._queue_action(self.babbling.babble(now, direction=direction), urgent=True)
 
     def _plan_job(self, steps: deque) -> _Job:
         step = steps.popleft()
         return _Job(step.action_id, tuple(step.calls), "decision", plan=steps, expected=dict(step.expected))
 
     def _explore(self, now: int) -> None:
-        """Brainstorm if memory holds two macro-actions, else babble (``out`` in the in/out mode)."""
-        self.projector.flush()
-        if not self._queue_action(self.brainstorm.brainstorm(now), urgent=True):
-            self._queue_action(self.babbling.babble(now, direction=self._explore_direction()), urgent=True)
+        """Brainstorm if memory holds two macro-actions, else babble (``out`` in the in/out mode);
+        a disabled engine (``brainstorm.enabled`` / ``babbling.enabled`` false) is not asked."""
+        made = False
+        if self.config.brainstorm.enabled:
+            self.projector.flush()
+            made = self._queue_action(self.brainstorm.brainstorm(now), urgent=True)
+        if not made:
+            self._fallback_babble(now, self._explore_direction())
 
     def _explore_direction(self) -> str | None:
         return "out" if self.config.babbling.mode == "in_out" else None

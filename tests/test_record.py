@@ -160,3 +160,30 @@ def _check_plans(events) -> None:
         assert ran == plan[: len(ran)], "the first step runs; dropped steps are a suffix"
         start = order.index(ran[0])
         assert order[start:start + len(ran)] == ran, "plan steps run back to back"
+
+
+def test_fallbacks_follow_the_decision_outcome(tmp_path, neo4j_driver, neo4j_settings, cleanup, run_id) -> None:
+    config = resolve_config("experiment-08", sim_seconds=8)  # perceive, then explore, when undecided
+    out = tmp_path / "e08.mcap"
+    _record(config, 3, out, neo4j_driver, neo4j_settings, cleanup, run_id=run_id)
+    events, _ = read_events(out)
+    undecided = [i for i, e in enumerate(events) if isinstance(e, DecisionMade) and e.outcome == "perceive"]
+    assert undecided, "nothing to decide from at the start: the engine asks to perceive"
+    for i in undecided:
+        made = [e for e in events[i + 1:i + 4] if isinstance(e, MacroActionCreated) and e.t_ns == events[i].t_ns]
+        assert [m.engine for m in made][:1] == ["babbling"] and made[0].direction == "in"
+        assert len(made) == 2 and made[1].engine in ("brainstorm", "babbling"), "then explore (experiment 2)"
+
+
+def test_disabled_engines_never_act(tmp_path, neo4j_driver, neo4j_settings, cleanup, run_id) -> None:
+    config = resolve_config("experiment-02", sim_seconds=6)  # would explore on every undecided cycle
+    config = dataclasses.replace(
+        config,
+        babbling=dataclasses.replace(config.babbling, enabled=False),
+        brainstorm=dataclasses.replace(config.brainstorm, enabled=False),
+    )
+    out = tmp_path / "quiet.mcap"
+    result = _record(config, 1, out, neo4j_driver, neo4j_settings, cleanup, run_id=run_id)
+    events, _ = read_events(out)
+    assert not any(isinstance(e, MacroActionCreated) for e in events)
+    assert result.stats.cycles >= 5 and result.stats.micro_actions == 0
