@@ -94,3 +94,23 @@ def test_human_tutor_in_realtime_then_ctrl_c(tmp_path, run_id, cleanup) -> None:
     assert tutor == [(5.0, "hand up"), (-2.0, "")]
     assert events[-1].t_ns < 60 * 10**9, "paced to the wall clock, the run is far from its 600 s"
     assert not announce.exists()
+
+
+def test_a_killed_recorder_leaves_a_readable_partial(tmp_path, run_id, cleanup) -> None:
+    cleanup.append(run_id)
+    out = tmp_path / "killed.mcap"
+    partial = Path(str(out) + ".partial")
+    proc = subprocess.Popen([*MHBP, "record", "baseline", "--realtime", "--sim-seconds", "600", "-q", "-o", str(out), "--run-id", run_id],
+                            env=_env(tmp_path), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        _wait_for(partial, proc, "partial log")
+        time.sleep(3.0)  # a few simulated seconds, so some chunks are on disk
+        proc.kill()
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert not out.exists()
+    events, status = read_events(partial)
+    assert not status.complete and events[0].run_id == run_id
+    assert len(events) > 1 and not isinstance(events[-1], RunEnded)
