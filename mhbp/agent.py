@@ -25,11 +25,12 @@ macro-actions already wait there (it skips that tick), so the backlog stays boun
 
 from __future__ import annotations
 
-from collections import Counter, deque
+from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
+from mhbp._agent_stats import AgentStats
 from mhbp.config import RunConfig
 from mhbp.engines._seeding import named_stream
 from mhbp.engines.base import EngineContext, create_engine
@@ -51,6 +52,8 @@ from recorders.events import (
 if TYPE_CHECKING:
     from mhbp.body.controller import Controller
 
+__all__ = ["MAX_PENDING", "Agent", "AgentStats", "EventSink", "LiveProjector"]
+
 MAX_PENDING = 3
 """Timer-made macro-actions that may wait for the controller before a timer skips its tick."""
 NS = 1_000_000_000
@@ -63,47 +66,6 @@ class EventSink(Protocol):
 class LiveProjector(Protocol):
     def process_event(self, index: int, event: Event) -> None: ...
     def flush(self) -> None: ...
-
-
-@dataclass
-class AgentStats:
-    """What a run did, for the progress bar and the summary."""
-
-    events: int = 0
-    sim_ns: int = 0
-    cycles: int = 0
-    outcomes: Counter = field(default_factory=Counter)
-    actions_by_engine: Counter = field(default_factory=Counter)
-    feedback_by_source: Counter = field(default_factory=Counter)
-    reward_sum: float = 0.0
-    pain: int = 0
-    micro_actions: int = 0
-    drifts: int = 0
-    plan_steps_done: int = 0
-    rejected_inputs: int = 0
-    skipped_ticks: Counter = field(default_factory=Counter)
-    ended: str = ""
-
-    @property
-    def decisions_taken(self) -> int:
-        return self.outcomes.get("decide", 0)
-
-    @property
-    def fallbacks(self) -> int:
-        return self.cycles - self.decisions_taken
-
-    @property
-    def rewards(self) -> int:
-        return sum(self.feedback_by_source.values())
-
-    def engines_acted(self) -> set[str]:
-        """Engines that produced at least one event of their own."""
-        acted = {name for name, n in self.actions_by_engine.items() if n}
-        if self.rewards:
-            acted.add("understanding")
-        if self.cycles:
-            acted.add("decision")
-        return acted
 
 
 @dataclass
