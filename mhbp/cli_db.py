@@ -42,13 +42,12 @@ def _print_status(st: neo4j_server.ServerStatus) -> None:
 def start() -> None:
     """Start the local Neo4j in the background (installing it on first use) and wait until it answers.
 
-    Running it again while the server runs only says so.
+    Running it again while the server runs only says so. 'mhbp db status' shows the details.
     """
     try:
-        st = neo4j_server.start_server(progress=_echo_err)
+        neo4j_server.start_server(progress=_echo_err)
     except MhbpError as exc:
         _fail(exc)
-    _print_status(st)
 
 
 @db_app.command("stop")
