@@ -156,15 +156,15 @@ def run_console_script(*args: object, env: dict[str, str], cwd: Path) -> Result:
 
 def _child(request: dict) -> None:
     """Become ``mhbp ARGV…``; never returns (SystemExit or an exception ends the process)."""
-    os.chdir(request["cwd"])
-    os.environ.clear()
-    os.environ.update(request["env"])
     devnull = os.open(os.devnull, os.O_RDONLY)
     os.dup2(devnull, 0)
     for fd, name in ((1, "out"), (2, "err")):
         target = os.open(request[name], os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
         os.dup2(target, fd)
         os.close(target)
+    os.chdir(request["cwd"])
+    os.environ.clear()
+    os.environ.update(request["env"])
     sys.stdin = open(0, closefd=False)  # noqa: SIM115 - the child's stdin is /dev/null
     sys.argv = ["mhbp", *request["argv"]]
     from mhbp.cli import main

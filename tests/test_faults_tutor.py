@@ -2,7 +2,8 @@
 a stale or unreadable announce file, a value that is not a finite number — one ``error:`` line and
 a non-zero exit; and a running ``mhbp record --tutor human`` (a real process) that receives
 out-of-range, oversized, unauthenticated and malformed messages keeps running, answers each with
-its reason, logs each as ``InputRejected`` and applies only the good reward.
+its reason, logs each as ``InputRejected`` and applies only the good reward (then Ctrl-C ends it
+with a complete log).
 
 (``tests/test_tutor_protocol.py`` checks the message parser case by case and the server in
 process; ``tests/test_record_tutor.py`` a tutored recording through the Python API.)
@@ -12,6 +13,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import socket
 import subprocess
 import time
@@ -20,6 +22,7 @@ from pathlib import Path
 import pytest
 
 from mhbp._tutor_protocol import MAX_MESSAGE_BYTES
+from mhbp.errors import MhbpError
 from projections.fingerprint import graph_drop
 from recorders.events import FeedbackGiven, InputRejected
 from recorders.reader import open_log, read_events
@@ -84,7 +87,7 @@ def test_a_recording_survives_bad_tutor_messages_and_logs_them(
     home, out = tmp_path / "home", tmp_path / "tutored.mcap"
     env = {**base_env(), **neo4j_env(neo4j_settings), "XDG_DATA_HOME": str(home)}
     record = subprocess.Popen(
-        [str(CONSOLE_SCRIPT), "record", "baseline", "--tutor", "human", "--realtime", "--sim-seconds", "8",
+        [str(CONSOLE_SCRIPT), "record", "baseline", "--tutor", "human", "--realtime", "--sim-seconds", "300",
          "--seed", "4242", "-q", "-o", str(out)],
         cwd=tmp_path, env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
@@ -112,8 +115,18 @@ def test_a_recording_survives_bad_tutor_messages_and_logs_them(
         assert "not JSON" in _raw(port, b"__import__('os').system('true')\n")["error"]
         assert record.poll() is None, "the recording is still running after the bad messages"
 
+        partial = tmp_path / "tutored.mcap.partial"
+        for _ in range(300):  # until all six inputs are in the log's flushed chunks (1 s of simulation each)
+            try:
+                kinds = open_log(partial).status().kinds
+            except MhbpError:  # not yet a first whole chunk
+                kinds = {}
+            if kinds.get("input_rejected", 0) == 5 and kinds.get("feedback_given", 0) >= 1:
+                break
+            time.sleep(0.1)
+        record.send_signal(signal.SIGINT)  # Ctrl-C: the run ends cleanly with a complete log
         stdout, stderr = record.communicate(timeout=120)
-        assert record.returncode == 0, stderr
+        assert record.returncode == 130, stderr
         assert "Traceback" not in stderr
         assert "rejected 5 tutor message(s)" in stdout
     finally:
@@ -124,7 +137,7 @@ def test_a_recording_survives_bad_tutor_messages_and_logs_them(
             graph_drop(neo4j_driver, neo4j_settings.database, run_id)
 
     events, status = read_events(out)
-    assert status.complete and status.ended == "completed"
+    assert status.complete and status.ended == "interrupted"
     rewards = [(e.value, e.source, e.note) for e in events if isinstance(e, FeedbackGiven) and e.source == "tutor"]
     assert rewards == [(10.0, "tutor", "good arm")]
     reasons = [e.reason for e in events if isinstance(e, InputRejected)]
