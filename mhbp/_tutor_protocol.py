@@ -63,7 +63,10 @@ def parse_message(data: bytes, token: str) -> TutorReward | TutorRejected:
     value = payload.get("value")
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         return TutorRejected("malformed message: 'value' must be a number", size)
-    value = float(value)
+    try:
+        value = float(value)
+    except OverflowError:  # an integer with hundreds of digits
+        value = math.inf
     if not math.isfinite(value) or abs(value) > MAX_ABS_VALUE:
         return TutorRejected(f"malformed message: 'value' must be finite and within ±{MAX_ABS_VALUE:g}", size)
     note = payload.get("note", "")

@@ -121,6 +121,8 @@ class TutorServer:
             item = parse_message(data, self.token)
         except (TimeoutError, OSError):
             item = TutorRejected("malformed message: connection timed out or broke before the message ended", 0)
+        except Exception as exc:  # never let one message stop the server: refuse it instead
+            item = TutorRejected(f"malformed message: could not be checked ({type(exc).__name__})", 0)
         self._queue.put(item)
         reply = {"ok": True, "queued": "reward"} if isinstance(item, TutorReward) else {"ok": False, "error": item.reason}
         with contextlib.suppress(OSError):

@@ -44,6 +44,8 @@ def test_a_good_message_is_a_reward() -> None:
         (_msg(extra=1), "unknown field"),
         (b"[" * 100_000, "oversized"),
         (b"[" * 4000, "nested too deeply"),
+        (_msg().replace(b'"value": 1', b'"value": 1' + b"0" * 400), "finite"),
+        (_msg().replace(b'"value": 1', b'"value": 1e999'), "finite"),
     ],
 )
 def test_bad_messages_are_rejected_with_a_reason(data: bytes, reason: str) -> None:
@@ -98,3 +100,33 @@ def test_log_input_source_replays_by_time() -> None:
     assert source.poll(5) == [TutorReward(1.0), TutorRejected("bad", 3)]
     assert source.poll(100) == [TutorReward(2.0)]
     assert source.poll(200) == []
+
+
+def test_server_survives_random_bytes_and_still_serves(tmp_path) -> None:
+    import numpy as np
+
+    rng = np.random.default_rng(0)
+    announce = tmp_path / "t" / "current.json"
+    pieces = [b'{"token":', b'"value":', b"1" * 500, b"[", b"]", b"{", b"}", b"\xff", b"NaN", b'"', b"\\u0000", b"\n"]
+    with TutorServer("fuzz", announce=announce) as server:
+        blobs = []
+        for i in range(40):
+            if i % 2:
+                blob = bytes(rng.integers(0, 256, size=int(rng.integers(1, 300)), dtype=np.uint8))
+            else:
+                blob = b"".join(pieces[int(k)] for k in rng.integers(0, len(pieces), size=int(rng.integers(1, 30))))
+            blobs.append(blob)
+            with socket.create_connection(("127.0.0.1", server.port)) as conn:
+                conn.sendall(blob)
+                conn.shutdown(socket.SHUT_WR)
+                conn.recv(1000)
+        assert send_reward(3.0, announce=announce)["ok"]
+        items: list = []
+        for _ in range(50):
+            items += server.poll(0)
+            if len(items) == len(blobs) + 1:
+                break
+            time.sleep(0.05)
+    assert len(items) == len(blobs) + 1, "one item per message, none lost"
+    assert all(isinstance(i, TutorRejected) for i in items[:-1])
+    assert items[-1] == TutorReward(3.0, "")
