@@ -55,6 +55,10 @@ def _project(
 
     if not neo4j and tables is None:
         raise ConfigError("nothing to project into: --no-neo4j was given without --tables DIR")
+    if tables is not None:  # a file here would fail only after the graph was written
+        existing = next(p for p in (tables, *tables.parents) if p.exists())
+        if not existing.is_dir():
+            raise ConfigError(f"--tables {tables}: {existing} is a file, not a folder", hint="give a folder for the tables")
     projectors = {}
     driver = None
     try:

@@ -120,6 +120,9 @@ def write_report(inputs: Sequence[Path], out_dir: Path = DEFAULT_OUT, *, work_di
             f"no logs to report on: none given and no {_shown(LOGS_DIR)}/experiment-*.mcap",
             hint="record one with `mhbp record experiment-01`, or pass LOGS",
         )
+    existing = next(p for p in (out_dir, *out_dir.parents) if p.exists())
+    if not existing.is_dir():  # checked first: the plots take a while
+        raise MhbpError(f"-o {out_dir}: {existing} is a file, not a folder", hint="give a folder for the report")
     runs: list[RunTables] = []
     with tempfile.TemporaryDirectory(prefix="mhbp-report-", dir=work_dir) as scratch:
         for i, path in enumerate(inputs):
