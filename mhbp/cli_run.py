@@ -52,6 +52,8 @@ def record_command(
     progress, on_step, on_start = _progress(total, quiet)
     with progress if progress is not None else _Null():
         result = record(config, seed, out=output, realtime=realtime, on_step=on_step, on_start=on_start, run_id=run_id)
+        if on_step is not None:
+            on_step(result.stats, final=True)
     _summary(result)
     if not result.completed:
         raise typer.Exit(130)
@@ -74,9 +76,9 @@ def _progress(total: float, quiet: bool) -> tuple[Any, Any, Any]:
     task = progress.add_task("record", total=total, sim=0.0, decisions=0, cycles=0, rewards=0)
     last = [-1.0]
 
-    def on_step(stats: Any) -> None:
+    def on_step(stats: Any, final: bool = False) -> None:
         sim = stats.sim_ns / 1e9
-        if sim - last[0] >= 0.5:
+        if final or sim - last[0] >= 0.5:
             last[0] = sim
             progress.update(task, completed=min(sim, total), sim=sim, decisions=stats.decisions_taken, cycles=stats.cycles, rewards=stats.rewards)
 
