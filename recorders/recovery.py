@@ -46,7 +46,10 @@ def recover(source: Path, target: Path, *, force: bool = False) -> tuple[LogStat
         "source_status": before.message,
         "events": str(before.count),
     }
-    handle, temp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent)
+    try:
+        handle, temp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent)
+    except OSError as exc:
+        raise LogError(f"{target.parent}: cannot write the output there ({exc.strerror or exc})") from None
     os.close(handle)
     temp = Path(temp_name)
     try:
