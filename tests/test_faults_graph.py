@@ -77,6 +77,19 @@ def test_project_refuses_a_newer_or_unknown_or_damaged_log_and_writes_no_node(
         graph_drop(neo4j_driver, neo4j_settings.database, run_id)
 
 
+def test_project_with_tables_into_a_file_writes_no_node(
+    mhbp: MhbpRunner, graph_env, neo4j_driver, neo4j_settings, run_id: str, tmp_path: Path
+) -> None:
+    """The tables would fail after the graph's flush: the path is checked before anything is written."""
+    log = fl.sample_log(tmp_path / "run.mcap", run_id)
+    a_file = tmp_path / "tables.parquet"
+    a_file.write_bytes(b"not a folder")
+    line = mhbp("project", "--no-progress", "--tables", a_file, log, env=graph_env).one_error_line()
+    assert f"--tables {a_file}: {a_file} is a file, not a folder" in line
+    assert _nodes(neo4j_driver, neo4j_settings, run_id) == {}
+    assert a_file.read_bytes() == b"not a folder"
+
+
 def test_replay_refuses_a_newer_log_before_touching_the_graph(
     mhbp: MhbpRunner, recorded: Path, graph_env, neo4j_driver, neo4j_settings, run_id: str, tmp_path: Path
 ) -> None:

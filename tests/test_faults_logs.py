@@ -192,3 +192,19 @@ def test_recover_never_overwrites(mhbp: MhbpRunner, logs: dict[str, Path], tmp_p
     assert ok.code == 0, ok.err
     assert open_log(existing).status().complete
     assert open_log(existing).status().count == open_log(source).status().count
+
+
+def test_an_output_path_that_is_a_file_or_unwritable(mhbp: MhbpRunner, logs: dict[str, Path], tmp_path: Path) -> None:
+    a_file = tmp_path / "notes.txt"
+    a_file.write_text("keep me\n")
+    for args, needle in [
+        (["report", "-o", a_file, logs["good"]], f"-o {a_file}: {a_file} is a file, not a folder"),
+        (["report", "-o", a_file / "sub", logs["good"]], f"{a_file} is a file, not a folder"),
+        (["project", "--no-neo4j", "--no-progress", "--tables", a_file, logs["good"]], f"--tables {a_file}: {a_file} is a file"),
+        (["log", "recover", logs["truncated"], "/proc/recovered.mcap"], "/proc: cannot write the output there"),
+    ]:
+        result = mhbp(*args)
+        assert needle in result.one_error_line()
+        assert result.out == ""
+    assert a_file.read_text() == "keep me\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
