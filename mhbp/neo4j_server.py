@@ -29,6 +29,7 @@ from pathlib import Path
 
 import neo4j
 
+from mhbp import _neo4j_cds
 from mhbp._neo4j_config import DEFAULT_BOLT_PORT, DEFAULT_HTTP_PORT, ServerConfig, write_conf
 from mhbp._neo4j_install import APOC_VERSION, NEO4J_VERSION, Install, ensure_installed, find_java
 from mhbp._neo4j_proc import is_server, last_error, port_answers, port_in_use, terminate
@@ -167,22 +168,29 @@ def start_server(cfg: ServerConfig | None = None, progress: Callable[[str], None
         password = read_password(cfg)
         progress(f"Starting Neo4j {NEO4J_VERSION} at {_uri(cfg.bolt_port)} (home {cfg.home}) ...")
         began = time.monotonic()
-        proc = _spawn(cfg, java, install)
-        cfg.state_file.write_text(
-            json.dumps({"pid": proc.pid, "bolt_port": cfg.bolt_port, "http_port": cfg.http_port, "version": NEO4J_VERSION}),
-            encoding="utf-8",
-        )
-        _wait_for_bolt(cfg, proc, password)
+        archive = _neo4j_cds.archive_path(install, java)
+        cds_flags, dump = _neo4j_cds.jvm_flags(archive)
+        proc = _spawn(cfg, java, install, cds_flags)
+        state = {"pid": proc.pid, "bolt_port": cfg.bolt_port, "http_port": cfg.http_port, "version": NEO4J_VERSION,
+                 "cds_archive": str(archive), "cds_dump": str(dump) if dump else None}
+        cfg.state_file.write_text(json.dumps(state), encoding="utf-8")
+        try:
+            _wait_for_bolt(cfg, proc, password)
+        except ServerError:
+            if proc.poll() is not None:
+                _neo4j_cds.adopt(dump, None, clean=False)
+            raise
         progress(f"Neo4j is running at {_uri(cfg.bolt_port)} (pid {proc.pid}, ready in {time.monotonic() - began:.1f} s).")
     return server_status(cfg)
 
 
-def _spawn(cfg: ServerConfig, java: Path, install: Install) -> subprocess.Popen:
+def _spawn(cfg: ServerConfig, java: Path, install: Install, cds_flags: list[str]) -> subprocess.Popen:
     cmd = [
         str(java),
         f"-Xms{cfg.heap_initial}",
         f"-Xmx{cfg.heap_max}",
         *_JVM_FLAGS,
+        *cds_flags,
         *cfg.extra_jvm,
         "-cp",
         install.classpath,
@@ -249,6 +257,8 @@ def stop_server(cfg: ServerConfig | None = None) -> str:
             return "Neo4j is not running."
         clean = terminate(state["pid"], cfg.home, STOP_TIMEOUT_S)
         cfg.state_file.unlink(missing_ok=True)
+        dump, archive = state.get("cds_dump"), state.get("cds_archive")
+        _neo4j_cds.adopt(Path(dump) if dump else None, Path(archive) if archive else None, clean)
     if not clean:
         return f"Neo4j (pid {state['pid']}) did not stop within {STOP_TIMEOUT_S:.0f} s and was killed; see {cfg.console_log}."
     return f"Neo4j (pid {state['pid']}) stopped."

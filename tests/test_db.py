@@ -6,6 +6,7 @@ shared, so nothing is downloaded again when the cache is warm).
 
 from __future__ import annotations
 
+import json
 import os
 import socket
 import stat
@@ -185,7 +186,12 @@ def test_server_that_dies_at_start_names_its_log(tmp_path: Path) -> None:
 
 def test_stop_then_reset(server: ServerConfig) -> None:
     pid = neo4j_server.server_status(server).pid
+    state = json.loads(server.state_file.read_text())
+    args = Path(f"/proc/{pid}/cmdline").read_bytes().decode().split("\0")
+    assert f"-XX:SharedArchiveFile={state['cds_archive']}" in args or f"-XX:ArchiveClassesAtExit={state['cds_dump']}" in args
     assert "stopped" in neo4j_server.stop_server(server)
+    assert Path(state["cds_archive"]).is_file()  # a clean stop leaves the class archive for the next start
+    assert state["cds_dump"] is None or not Path(state["cds_dump"]).exists()
     st = neo4j_server.server_status(server)
     assert not st.running
     assert not Path(f"/proc/{pid}").exists() or "CommunityEntryPoint" not in Path(f"/proc/{pid}/cmdline").read_text(errors="replace")
