@@ -19,6 +19,7 @@ import functools
 import json
 import os
 import select
+import shutil
 import signal
 import socket
 import subprocess
@@ -104,9 +105,7 @@ class MhbpRunner:
         if self._proc.stdin is not None:
             self._proc.stdin.close()
         self._proc.wait(timeout=30)
-        for leftover in self._tmp.iterdir():
-            leftover.unlink()
-        self._tmp.rmdir()
+        shutil.rmtree(self._tmp, ignore_errors=True)
 
 
 def free_port() -> int:
@@ -124,6 +123,7 @@ def base_env() -> dict[str, str]:
     """The test process's environment with Neo4j pointed nowhere and a private ``XDG_DATA_HOME``."""
     env = {k: v for k, v in os.environ.items() if not k.startswith("NEO4J_")}
     home = Path(tempfile.mkdtemp(prefix="mhbp-fault-home-"))
+    atexit.register(shutil.rmtree, home, ignore_errors=True)
     env.update(NEO4J_URI=DEAD_NEO4J_URI, XDG_DATA_HOME=str(home), COLUMNS="120")
     return env
 
