@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from mhbp.report import DEFAULT_OUT, default_logs, write_report
+DEFAULT_OUT = Path("out/report")  # kept equal to mhbp.report.DEFAULT_OUT (checked by a test)
 
 
 def report(
@@ -22,6 +22,8 @@ def report(
 ) -> None:
     """Compare experiments: a table of per-run figures, what the thesis reported next to what
     each run shows, and plots of rewards, pain, outcomes, similar states and path values."""
+    from mhbp.report import default_logs, write_report  # matplotlib is heavy: import on use
+
     inputs = list(logs) if logs else default_logs()
     result = write_report(inputs, out)
     typer.echo(f"report on {len(result.figures)} run(s) written to {result.out_dir}/")

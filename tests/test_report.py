@@ -158,3 +158,10 @@ def test_a_folder_without_tables_is_refused(tmp_path: Path) -> None:
     (tmp_path / "empty").mkdir()
     with pytest.raises(MhbpError, match="not a folder of Parquet tables"):
         write_report([tmp_path / "empty"], tmp_path / "out")
+
+
+def test_cli_default_out_matches_report_module() -> None:
+    """The CLI keeps its own copy of the default folder (to import matplotlib only on use)."""
+    from mhbp import cli_report, report
+
+    assert cli_report.DEFAULT_OUT == report.DEFAULT_OUT
