@@ -1,15 +1,12 @@
 """Hand-built episodes for the Decision Engine tests: events in, a real Neo4j graph out.
 
-The events go through ``projections.graph.GraphProjector`` when it exists (the contract's way);
-until then a fallback writes the CONTRACTS schema directly with the ``decision_fixture_*``
-statements. Times are given in simulated seconds.
+The events go through the real ``projections.graph.GraphProjector``, so the engine reads exactly
+the graph a recording builds. Times are given in simulated seconds.
 """
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
-from typing import Any
 
 import neo4j
 
@@ -76,50 +73,17 @@ class Episode:
 
 
 def write(driver: neo4j.Driver, database: str, run_id: str, config: RunConfig, episode: Episode) -> None:
-    """Project the episode's events into the graph (projector, or the fallback writer)."""
-    try:
-        from projections.graph import GraphProjector  # type: ignore[import-not-found]
-    except ImportError:
-        GraphProjector = None  # noqa: N806
-    if GraphProjector is not None:
-        header = RunStarted(
-            t_ns=0, run_id=run_id, experiment="test", seed=0, config=config.to_dict(),
-            body_name="none", body_sha256="0" * 64, versions={},
-        )
-        projector = GraphProjector(driver, database)
-        for index, event in enumerate([header, *sorted(episode.events, key=lambda e: e.t_ns)]):
-            projector.process_event(index, event)
-        projector.flush()
-        return
-    _write_direct(driver, database, run_id, config, episode)
+    """Project the episode's events into the graph with the real projector (header first)."""
+    from projections.graph import GraphProjector
 
-
-def _write_direct(driver: neo4j.Driver, database: str, run_id: str, config: RunConfig, episode: Episode) -> None:
-    rows: list[dict[str, Any]] = []
-    chain: list[tuple[int, int]] = []
-    for e in episode.events:
-        if isinstance(e, MacroActionCreated):
-            calls = [{"function": c.function, "params": c.params, "enabled": c.enabled} for c in e.calls]
-            rows.append({"label": "Action", "id": e.action_id, "t_ns": e.t_ns, "engine": e.engine,
-                         "calls": json.dumps(calls, sort_keys=True), "source": "", "parents": list(e.parents),
-                         "cost": e.cost, "direction": e.direction})
-        elif isinstance(e, PerceptionRecorded):
-            rows.append({"label": "Perception", "id": e.perception_id, "t_ns": e.t_ns, "name": e.name,
-                         "value": e.value, "source": e.source, "action_id": e.action_id})
-        elif isinstance(e, StateCreated):
-            names = sorted(e.values)
-            rows.append({"label": "State", "id": e.state_id, "t_ns": e.t_ns, "perception_ids": list(e.perception_ids),
-                         "names": names, "values": [e.values[n] for n in names], "action_ids": list(e.action_ids)})
-            chain.append((e.t_ns, e.state_id))
-        elif isinstance(e, FeedbackGiven):
-            rows.append({"label": "Reward", "id": e.reward_id, "t_ns": e.t_ns, "value": e.value, "source": e.source,
-                         "note": e.note, "action_id": e.action_id})
-            chain.append((e.t_ns, e.reward_id))
-    chain.sort()
-    pairs = [[a[1], b[1]] for a, b in zip(chain, chain[1:])]
-    driver.execute_query(cypher.load("decision_fixture_nodes"), {"run": run_id, "rows": rows}, database_=database)
-    driver.execute_query(cypher.load("decision_fixture_chain"),
-                         {"run": run_id, "pairs": pairs, "rel": config.graph.sequence_rel}, database_=database)
+    header = RunStarted(
+        t_ns=0, run_id=run_id, experiment="test", seed=0, config=config.to_dict(),
+        body_name="none", body_sha256="0" * 64, versions={},
+    )
+    projector = GraphProjector(driver, database)
+    for index, event in enumerate([header, *sorted(episode.events, key=lambda e: e.t_ns)]):
+        projector.process_event(index, event)
+    projector.flush()
 
 
 def delete(driver: neo4j.Driver, database: str, run_id: str) -> None:
@@ -140,11 +104,9 @@ def engine(driver: neo4j.Driver, database: str, run_id: str, config: RunConfig, 
 
 
 def ensure_schema(driver: neo4j.Driver, database: str) -> None:
-    """The graph's constraints and indexes (the projector's schema file) and the engine's index."""
+    """The projector's constraints and indexes, and the Decision Engine's own index."""
     from mhbp.engines.decision import ensure_indexes
+    from projections.graph import ensure_schema as projector_schema
 
-    text = "\n".join(line for line in cypher.load("schema_graph").splitlines() if not line.startswith("//"))
-    for statement in (s.strip() for s in text.split(";")):
-        if statement:
-            driver.execute_query(statement, database_=database)
+    projector_schema(driver, database)
     ensure_indexes(driver, database)

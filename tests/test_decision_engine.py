@@ -254,3 +254,9 @@ def test_bad_relationship_name_is_refused(graph):
     ep, _ = two_rewards()
     with pytest.raises(ConfigError, match="sequence_rel"):
         graph(ep, config(graph="SEQUENCE>|OTHER"))
+
+
+def test_a_path_worth_exactly_the_cost_of_doing_nothing_is_not_followed(graph):
+    ep, _ = two_rewards(-1.0, -3.0)
+    made = decision_of(graph(ep, config()).cycle(g.ns(11.0), 1, ()))
+    assert made.best_value == -1.0 and made.chosen is None and made.outcome == "nothing"
