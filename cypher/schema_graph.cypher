@@ -13,4 +13,5 @@ CREATE INDEX graph_perception_action IF NOT EXISTS FOR (n:Perception) ON (n.run,
 CREATE INDEX graph_state_time IF NOT EXISTS FOR (n:State) ON (n.run, n.t_ns);
 CREATE INDEX graph_reward_time IF NOT EXISTS FOR (n:Reward) ON (n.run, n.t_ns);
 CREATE INDEX graph_action_time IF NOT EXISTS FOR (n:Action) ON (n.run, n.t_ns);
-CREATE INDEX graph_action_engine IF NOT EXISTS FOR (n:Action) ON (n.run, n.engine)
+CREATE INDEX graph_action_engine IF NOT EXISTS FOR (n:Action) ON (n.run, n.engine);
+CREATE INDEX decision_perception_name_value IF NOT EXISTS FOR (n:Perception) ON (n.run, n.name, n.value)

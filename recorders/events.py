@@ -70,7 +70,9 @@ class CandidatePath:
     value: float
     """Sum of rewards minus ``steps * cost_per_step``."""
     action_ids: tuple[int, ...]
-    """Macro-actions to replay: the ``action_ids`` of the States after the start, in order."""
+    """Macro-actions to replay, in order: the ``action_ids`` of the States after the start, then the
+    path's closing actions (those of the first State after the final Reward, if created no later
+    than that Reward, or else the Reward's own ``action_id``)."""
 
 
 # --------------------------------------------------------------------------- events

@@ -277,6 +277,7 @@ ENGINES.register(DecisionEngine.name, DecisionEngine)
 def ensure_indexes(driver: Any, database: str = "neo4j") -> None:
     """Create the index the similarity search seeks on, (run, name, value) of Perception, if missing.
 
-    The projector's schema already indexes (run, name) and (run, t_ns); this one lets the value
-    range of ``decision_similar_readings`` be an index seek instead of a scan of every reading."""
+    The projector's schema (``cypher/schema_graph.cypher``) creates the same index for every
+    projected graph; this lets a bench or a foreign database get it without projecting.
+    It makes the value range of ``decision_similar_readings`` an index seek, not a scan."""
     driver.execute_query(cypher.load("decision_index_perception_name"), database_=database)
