@@ -179,6 +179,7 @@ class Agent:
             self.stats.sim_ns = self.controller.time_ns
             if self.on_step is not None:
                 self.on_step(self.stats)
+        self._drain_inputs()
         self.projector.flush()
         self.stats.ended = reason
         return self.stats
@@ -215,6 +216,14 @@ class Agent:
             self._emit(event)
 
     # ------------------------------------------------------------------ inputs
+    def _drain_inputs(self) -> None:
+        """At the end of the run: stop accepting input, then apply what is still queued, so a
+        message that was acknowledged is in the log (at the final simulation time)."""
+        close = getattr(self.inputs, "close", None)
+        if close is not None:
+            close()
+        self._apply_inputs(self.controller.time_ns)
+
     def _apply_inputs(self, now: int) -> None:
         if self.inputs is None:
             return

@@ -86,6 +86,10 @@ class TutorServer:
             if json.loads(self.announce.read_text()).get("token") == self.token:
                 self.announce.unlink()
 
+    def close(self) -> None:
+        """Stop accepting messages; what was received stays queued for a last :meth:`poll`."""
+        self.stop()
+
     def __enter__(self) -> TutorServer:
         return self.start()
 

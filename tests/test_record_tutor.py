@@ -53,3 +53,44 @@ def test_tutor_reward_and_rejection_land_in_the_log(tmp_path, neo4j_driver, neo4
         assert again.read_bytes() == out.read_bytes()
     finally:
         graph_drop(neo4j_driver, neo4j_settings.database, result.header.run_id)
+
+
+class _LateInput:
+    """An input source whose only message arrives while the run is closing (as with a reward
+    acknowledged just before Ctrl-C): ``close()`` is when the last message lands."""
+
+    def __init__(self) -> None:
+        self.closed = False
+        self._delivered = False
+
+    def close(self) -> None:
+        self.closed = True
+
+    def poll(self, now_ns: int):
+        from mhbp.tutor import TutorReward
+
+        if self.closed and not self._delivered:
+            self._delivered = True
+            return [TutorReward(3.0, "last words")]
+        return []
+
+
+def test_a_message_queued_at_the_end_of_the_run_is_logged(tmp_path, neo4j_driver, neo4j_settings, run_id) -> None:
+    config = resolve_config("baseline", sim_seconds=3, tutor="human")
+    out = tmp_path / "late.mcap"
+    source = _LateInput()
+    result = record(config, 2, out=out, driver=neo4j_driver, database=neo4j_settings.database,
+                    run_id=run_id, inputs=source)
+    try:
+        events, status = read_events(out)
+        assert status.complete and source.closed
+        rewards = [e for e in events if isinstance(e, FeedbackGiven) and e.source == "tutor"]
+        assert [(r.value, r.note) for r in rewards] == [(3.0, "last words")]
+        assert isinstance(events[-1], RunEnded) and rewards[0].t_ns == events[-1].t_ns
+        # and re-applied from the log, the run has the same bytes
+        again = tmp_path / "late-again.mcap"
+        record(config, 2, out=again, driver=neo4j_driver, database=neo4j_settings.database, run_id=run_id,
+               inputs=LogInputSource(inputs_from_log(events)))
+        assert again.read_bytes() == out.read_bytes()
+    finally:
+        graph_drop(neo4j_driver, neo4j_settings.database, result.header.run_id)
