@@ -174,3 +174,23 @@ def test_resolve_log_names() -> None:
         assert resolve_log("experiment-08") == LOGS_DIR / "experiment-08.mcap"
     with pytest.raises(LogError, match="did you mean 'experiment-08'"):
         resolve_log("experiment-8")
+
+
+def test_interrupted_log_replays_up_to_where_it_stopped(tmp_path, neo4j_driver, neo4j_settings) -> None:
+    flag: list[int] = []
+    out = tmp_path / "stopped.mcap"
+
+    def on_step(stats) -> None:
+        if stats.sim_ns >= 3_300_000_000 and not flag:
+            flag.append(stats.sim_ns)
+
+    result = record(resolve_config("experiment-08", sim_seconds=10, tutor="scripted"), 5, out=out,
+                    driver=neo4j_driver, database=neo4j_settings.database, on_step=on_step,
+                    stop=lambda: bool(flag), handle_sigint=False)
+    graph_drop(neo4j_driver, neo4j_settings.database, result.header.run_id)
+    events, status = read_events(out)
+    assert status.ended == "interrupted" and events[-1].t_ns < 10 * 10**9
+    replayed = _replay(out, neo4j_driver, neo4j_settings)
+    assert replayed.ok, replayed.difference
+    assert replayed.events == events, "the replay stopped at the same instant and wrote the same RunEnded"
+    assert any("interrupted" in note for note in replayed.notes)
