@@ -15,6 +15,7 @@ import shutil
 import socket
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from mhbp import neo4j_server, paths
@@ -48,8 +49,12 @@ def _timed_start(cfg: ServerConfig) -> tuple[float, float]:
     return took, cpu
 
 
-def _du(path: Path) -> int:
-    return sum(p.stat().st_size for p in path.rglob("*") if p.is_file())
+def _du(path: Path, pattern: str = "*") -> int:
+    return sum(p.stat().st_size for p in path.rglob(pattern) if p.is_file())
+
+
+def _sizes(root: Path) -> str:
+    return f"jars {_du(root, '*.jar') / 1e6:.1f} MB, class archive {_du(root, '*.jsa') / 1e6:.1f} MB, in {root}"
 
 
 def main() -> None:
@@ -64,14 +69,20 @@ def main() -> None:
             cache = base / "cold-cache"
             os.environ["MAVEN_OPTS"] = f"{os.environ.get('MAVEN_OPTS', '')} -Dmaven.repo.local={base / 'm2'}".strip()
             rows.append(("cold: install (empty cache + Maven repo) + first start", _timed_start(_config(base / "cold-home", cache))))
-            print(f"install size: {_du(install_root(cache)) / 1e6:.1f} MB in {install_root(cache)}")
+            print(f"cold install: {_sizes(install_root(cache))}")
             del os.environ["MAVEN_OPTS"]
         cache = paths.cache_dir()
         home = base / "warm-home"
         rows.append(("warm cache, first start (new data, sets password)", _timed_start(_config(home, cache))))
-        restarts = sorted(_timed_start(_config(home, cache)) for _ in range(max(1, args.repeats)))
-        rows.append((f"warm restart (existing data), median of {len(restarts)}", restarts[len(restarts) // 2]))
-        print(f"install size (shared cache): {_du(install_root(cache)) / 1e6:.1f} MB")
+        with_cds: list[tuple[float, float]] = []
+        without: list[tuple[float, float]] = []
+        for _ in range(max(1, args.repeats)):  # interleaved, so both see the same machine load
+            with_cds.append(_timed_start(_config(home, cache)))
+            without.append(_timed_start(replace(_config(home, cache), class_archive=False)))
+        n = len(with_cds)
+        rows.append((f"warm restart, no class archive, median of {n}", sorted(without)[n // 2]))
+        rows.append((f"warm restart (existing data), median of {n}", sorted(with_cds)[n // 2]))
+        print(f"shared cache: {_sizes(install_root(cache))}")
         print(f"Neo4j {neo4j_server.NEO4J_VERSION}, APOC {neo4j_server.APOC_VERSION}")
         reference = rows[-1][1][0]
         print(f"{'':58s} {'wall s':>8s} {'JVM CPU s':>10s}  wall vs warm restart")

@@ -41,6 +41,7 @@ class ServerConfig:
     pagecache: str = "512m"
     start_timeout: float = START_TIMEOUT_S
     extra_jvm: tuple[str, ...] = field(default=())
+    class_archive: bool = True  # use (or create) the JVM class-data-sharing archive, see mhbp._neo4j_cds
 
     @classmethod
     def from_env(cls) -> ServerConfig:

@@ -152,7 +152,7 @@ def _install(root: Path, progress: Callable[[str], None]) -> Install:
     (work / "pom.xml").write_text(_pom(), encoding="utf-8")
     progress(
         f"Installing Neo4j Community {NEO4J_VERSION} and APOC core {APOC_VERSION} from Maven Central "
-        f"into {root} (about 120 MB, once; this takes a minute or two) ..."
+        f"into {root} (about 140 MB, once; this takes a minute or two) ..."
     )
     started = time.monotonic()
     cmd = [mvn, "-B", "-q", "-f", str(work / "pom.xml"), "dependency:copy-dependencies", "-DoutputDirectory=lib"]

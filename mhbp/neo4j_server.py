@@ -37,7 +37,7 @@ from mhbp.errors import ServerError
 from mhbp.graphdb import Neo4jSettings
 
 USERNAME = "neo4j"
-STOP_TIMEOUT_S = 60.0
+STOP_TIMEOUT_S = 120.0  # a first stop also writes the class archive (see _neo4j_cds)
 
 _JVM_FLAGS = (
     "-XX:+UseG1GC",
@@ -169,7 +169,7 @@ def start_server(cfg: ServerConfig | None = None, progress: Callable[[str], None
         progress(f"Starting Neo4j {NEO4J_VERSION} at {_uri(cfg.bolt_port)} (home {cfg.home}) ...")
         began = time.monotonic()
         archive = _neo4j_cds.archive_path(install, java)
-        cds_flags, dump = _neo4j_cds.jvm_flags(archive)
+        cds_flags, dump = _neo4j_cds.jvm_flags(archive) if cfg.class_archive else ([], None)
         proc = _spawn(cfg, java, install, cds_flags)
         state = {"pid": proc.pid, "bolt_port": cfg.bolt_port, "http_port": cfg.http_port, "version": NEO4J_VERSION,
                  "cds_archive": str(archive), "cds_dump": str(dump) if dump else None}
@@ -249,7 +249,7 @@ def _bolt_ready(cfg: ServerConfig, port: int, password: str) -> bool:
 
 
 def stop_server(cfg: ServerConfig | None = None) -> str:
-    """Stop the server cleanly (SIGTERM, then SIGKILL after a minute); a message says what happened."""
+    """Stop the server cleanly (SIGTERM, then SIGKILL after two minutes); a message says what happened."""
     cfg = cfg or ServerConfig.from_env()
     with _locked(cfg):
         state = _running_state(cfg)
