@@ -9,7 +9,7 @@ seed and compared, event by event, with what the log holds.
 Before anything runs, the body on disk must hash to the header's ``body_sha256`` and the package
 versions must equal the recorded ones; otherwise the replay is refused with one message.
 
-The replay projects into a scratch namespace of the graph (run key ``replay-<run id>``), dropped
+The replay projects into a scratch namespace of the graph (run key ``replay-<run id>-p<pid>``), dropped
 before and after, so the graph of the recorded run is never touched, while the events it produces
 keep the recorded run id and must equal the log's exactly. A divergence stops the replay at the
 event where it happens. A truncated log (a killed recorder) is replayed up to its last event.
@@ -18,6 +18,7 @@ event where it happens. A truncated log (a killed recorder) is replayed up to it
 from __future__ import annotations
 
 import dataclasses
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -58,8 +59,11 @@ class ReplayResult:
 
 
 def scratch_run_id(run_id: str) -> str:
-    """The graph run key a replay of ``run_id`` projects into."""
-    return SCRATCH_PREFIX + run_id
+    """The graph run key a replay of ``run_id`` projects into: ``replay-<run id>-p<pid>``.
+
+    The process id keeps two replays of the same log (two terminals, parallel CI jobs) out of
+    each other's scratch graph; the key never reaches an event, so it cannot change a replay."""
+    return f"{SCRATCH_PREFIX}{run_id}-p{os.getpid()}"
 
 
 def resolve_log(target: str) -> Path:

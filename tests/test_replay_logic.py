@@ -103,3 +103,20 @@ def test_ship_selection() -> None:
     assert select(["experiment-08", "baseline"]) == ["baseline", "experiment-08"]
     with pytest.raises(ConfigError, match="did you mean 'experiment-11'"):
         select(["experiment-111"])
+
+
+def test_scratch_namespace_is_private_to_the_replaying_process() -> None:
+    """Two replays of one log in two processes never share a scratch graph."""
+    import subprocess
+    import sys
+
+    from mhbp.replay import scratch_run_id
+
+    here = scratch_run_id("experiment-08-s1-abc")
+    other = subprocess.run(
+        [sys.executable, "-c", "from mhbp.replay import scratch_run_id; print(scratch_run_id('experiment-08-s1-abc'))"],
+        capture_output=True, text=True, check=True,
+    ).stdout.strip()
+    assert here.startswith("replay-experiment-08-s1-abc") and other.startswith("replay-experiment-08-s1-abc")
+    assert here != other
+    assert here == scratch_run_id("experiment-08-s1-abc")
