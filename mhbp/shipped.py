@@ -47,6 +47,41 @@ def shipped_path(name: str, out_dir: Path | None = None) -> Path:
     return (out_dir if out_dir is not None else LOGS_DIR) / f"{name}.mcap"
 
 
+def golden_path(name: str, out_dir: Path | None = None) -> Path:
+    """``data/golden/<experiment>.json``: the expected dump paired with a shipped log."""
+    from mhbp.paths import DATA_DIR
+
+    return (out_dir if out_dir is not None else DATA_DIR / "golden") / f"{name}.json"
+
+
+def golden_record(driver: Any, database: str, run_id: str, log: Path) -> dict[str, Any]:
+    """What a shipped log must project to: its bytes' hash, event count, graph fingerprint and counts."""
+    import hashlib
+
+    from projections.fingerprint import graph_fingerprint, graph_stats
+    from recorders.reader import open_log
+
+    labels, types = graph_stats(driver, database, run_id)
+    return {
+        "log": log.name,
+        "log_sha256": hashlib.sha256(log.read_bytes()).hexdigest(),
+        "events": open_log(log).status().count,
+        "graph_fingerprint": graph_fingerprint(driver, database, run_id),
+        "nodes": dict(sorted(labels.items())),
+        "relationships": dict(sorted(types.items())),
+    }
+
+
+def write_golden(record: dict[str, Any], path: Path) -> None:
+    """Write a golden record as stable, sorted JSON (temp file, then rename)."""
+    import json
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(record, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+    tmp.replace(path)
+
+
 def select(only: list[str] | None) -> list[str]:
     """The shipped experiments to record, in table order; an unknown name is a ConfigError."""
     if not only:
@@ -91,6 +126,8 @@ def ship(
             config = resolve_config(name, sim_seconds=SHIPPED[name], tutor="scripted")
             out = shipped_path(name, out_dir)
             result = record(config, SEED, out=out, driver=driver, database=database, handle_sigint=False)
+            golden = golden_record(driver, database, result.header.run_id, out)
+            write_golden(golden, golden_path(name, out_dir))
             graph_drop(driver, database, result.header.run_id)
             s = result.stats
             yield (

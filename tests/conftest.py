@@ -38,3 +38,15 @@ def neo4j_driver(neo4j_settings) -> Iterator:
 def run_id() -> str:
     """A fresh run id, so tests never see each other's nodes in the shared database."""
     return f"test-{uuid.uuid4().hex[:12]}"
+
+
+@pytest.fixture(scope="session")
+def neo4j_env(neo4j_settings) -> dict[str, str]:
+    """``NEO4J_*`` variables that point a child ``mhbp`` process at the test server (a child with
+    its own ``XDG_DATA_HOME`` cannot find the local server's state by itself)."""
+    return {
+        "NEO4J_URI": neo4j_settings.uri,
+        "NEO4J_USERNAME": neo4j_settings.username,
+        "NEO4J_PASSWORD": neo4j_settings.password,
+        "NEO4J_DATABASE": neo4j_settings.database,
+    }

@@ -18,8 +18,9 @@ from recorders.reader import read_events
 MHBP = [str(Path(sys.executable).with_name("mhbp"))]
 
 
-def _env(tmp_path: Path) -> dict[str, str]:
-    return {**os.environ, "XDG_DATA_HOME": str(tmp_path / "data"), "_TYPER_FORCE_DISABLE_TERMINAL": "1"}
+def _env(tmp_path: Path, neo4j_env: dict[str, str] | None = None) -> dict[str, str]:
+    """A child's environment: its own data folder (tutor file), and the test server when given."""
+    return {**os.environ, **(neo4j_env or {}), "XDG_DATA_HOME": str(tmp_path / "data"), "_TYPER_FORCE_DISABLE_TERMINAL": "1"}
 
 
 def _wait_for(path: Path, proc: subprocess.Popen, what: str, limit: float = 60.0) -> None:
@@ -42,11 +43,11 @@ def cleanup(neo4j_driver, neo4j_settings):
         graph_drop(neo4j_driver, neo4j_settings.database, run)
 
 
-def test_record_writes_a_log_and_a_summary(tmp_path, run_id, cleanup, neo4j_settings) -> None:
+def test_record_writes_a_log_and_a_summary(tmp_path, run_id, cleanup, neo4j_settings, neo4j_env) -> None:
     cleanup.append(run_id)
     out = tmp_path / "x.mcap"
     done = subprocess.run([*MHBP, "record", "baseline", "--sim-seconds", "3", "--seed", "2", "-q", "-o", str(out), "--run-id", run_id],
-                          env=_env(tmp_path), capture_output=True, text=True, timeout=120)
+                          env=_env(tmp_path, neo4j_env), capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert f"run      {run_id}" in done.stdout and "events" in done.stdout and "real-time factor" in done.stdout
     events, status = read_events(out)
@@ -66,10 +67,10 @@ def test_bad_arguments_give_one_clear_error_and_no_file(tmp_path) -> None:
     assert not out.exists() and not Path(str(out) + ".partial").exists()
 
 
-def test_human_tutor_in_realtime_then_ctrl_c(tmp_path, run_id, cleanup) -> None:
+def test_human_tutor_in_realtime_then_ctrl_c(tmp_path, run_id, cleanup, neo4j_env) -> None:
     cleanup.append(run_id)
     out = tmp_path / "human.mcap"
-    env = _env(tmp_path)
+    env = _env(tmp_path, neo4j_env)
     proc = subprocess.Popen([*MHBP, "record", "baseline", "--tutor", "human", "--realtime", "--sim-seconds", "600",
                              "-q", "-o", str(out), "--run-id", run_id],
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -96,12 +97,12 @@ def test_human_tutor_in_realtime_then_ctrl_c(tmp_path, run_id, cleanup) -> None:
     assert not announce.exists()
 
 
-def test_a_killed_recorder_leaves_a_readable_partial(tmp_path, run_id, cleanup) -> None:
+def test_a_killed_recorder_leaves_a_readable_partial(tmp_path, run_id, cleanup, neo4j_env) -> None:
     cleanup.append(run_id)
     out = tmp_path / "killed.mcap"
     partial = Path(str(out) + ".partial")
     proc = subprocess.Popen([*MHBP, "record", "baseline", "--realtime", "--sim-seconds", "600", "-q", "-o", str(out), "--run-id", run_id],
-                            env=_env(tmp_path), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            env=_env(tmp_path, neo4j_env), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         _wait_for(partial, proc, "partial log")
         time.sleep(3.0)  # a few simulated seconds, so some chunks are on disk
