@@ -125,6 +125,7 @@ class Agent:
 
         self.understanding = UnderstandingEngine(ctx("understanding"), tutor_rng=named_stream(seed, "tutor"))
         self.decision: Any = create_engine("decision", ctx("decision")) if config.decision.enabled else None
+        self.extra: list[tuple[str, Any]] = [(name, _timed_engine(name, ctx(name))) for name in config.engines.extra]
 
         self._urgent: deque[_Job] = deque()
         self._timed: deque[_Job] = deque()
@@ -151,6 +152,8 @@ class Agent:
             self._due["brainstorm"] = _ns(c.brainstorm.interval_seconds)
         if self.decision is not None and c.decision.interval_seconds > 0:
             self._due["decision"] = _ns(c.decision.interval_seconds)
+        for name in c.engines.extra:
+            self._due[f"extra:{name}"] = _ns(c.engines.interval_seconds)
 
     # ------------------------------------------------------------------ main loop
     def run(self, sim_seconds: float | None = None) -> AgentStats:
@@ -240,6 +243,20 @@ class Agent:
             if due is None or due > now:
                 continue
             getattr(self, f"_tick_{name}")(now)
+        for name, engine in self.extra:
+            if self._due[f"extra:{name}"] <= now:
+                self._tick_extra(name, engine, now)
+
+    def _tick_extra(self, name: str, engine: Any, now: int) -> None:
+        """An extra engine's tick: it may read the graph (flushed first); a macro-action it makes
+        waits in the timers' queue, any other event (e.g. an intrinsic reward) is logged at once."""
+        key = f"extra:{name}"
+        self._due[key] = _next_after(self._due[key], _ns(self.config.engines.interval_seconds), now)
+        if len(self._timed) >= MAX_PENDING:
+            self.stats.skipped_ticks[name] += 1
+            return
+        self.projector.flush()
+        self._queue_action(list(engine.tick(now)), urgent=False)
 
     def _tick_joints(self, now: int) -> None:
         self._emit(self.controller.joint_states())
@@ -423,3 +440,16 @@ def _next_after(due: int, period: int, now: int) -> int:
     if nxt <= now:
         nxt += ((now - nxt) // period + 1) * period
     return nxt
+
+
+def _timed_engine(name: str, ctx: EngineContext) -> Any:
+    """Build extra engine ``name``; it must have ``tick(now_ns) -> list[Event]`` to run on a timer."""
+    from mhbp.errors import ConfigError
+
+    engine = create_engine(name, ctx)
+    if not callable(getattr(engine, "tick", None)):
+        raise ConfigError(
+            f"engines.extra: engine '{name}' has no tick(now_ns) method, so the loop cannot run it on a timer",
+            hint="give the engine class a tick(now_ns) -> list[Event] method, or remove it from engines.extra",
+        )
+    return engine

@@ -175,6 +175,19 @@ class DecisionSection:
 
 
 @dataclass(frozen=True)
+class EnginesSection:
+    """Registered engines beyond the four built-in ones (the thesis's "Engine X")."""
+
+    extra: tuple[str, ...] = ()
+    """Names from the engine registry (e.g. ``curiosity``); each runs on its own timer after the
+    built-in engines, in this order. An engine module registers itself with ``ENGINES.register``."""
+    interval_seconds: float = 1.0
+    """Simulation time between two ticks of each extra engine."""
+    curiosity_reward: float = 0.1
+    """The ``curiosity`` engine's intrinsic reward per perception name perceived for the first time."""
+
+
+@dataclass(frozen=True)
 class GraphSection:
     sequence_rel: str = "SEQUENCE"
     """Type of the chronological State/Reward chain (experiment 6: ``SpecificSEQUENCE``)."""
@@ -202,6 +215,7 @@ class RunConfig:
     tutor: TutorSection = field(default_factory=TutorSection)
     decision: DecisionSection = field(default_factory=DecisionSection)
     graph: GraphSection = field(default_factory=GraphSection)
+    engines: EnginesSection = field(default_factory=EnginesSection)
     thesis_result: str = ""
     """What the thesis reported for this experiment (not inherited from the parent); the report
     prints it next to what a run shows."""

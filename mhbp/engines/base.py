@@ -16,6 +16,7 @@ from mhbp.config import RunConfig
 from mhbp.graph_read import GraphReader
 from mhbp.ids import IdCounter
 from mhbp.registry import Registry
+from recorders.events import Event
 
 if TYPE_CHECKING:
     from mhbp.body.controller import Controller
@@ -42,6 +43,16 @@ class Engine(Protocol):
     def __init__(self, ctx: EngineContext) -> None: ...
 
 
+class TimedEngine(Protocol):
+    """An extra engine (``engines.extra``): the loop calls ``tick`` every ``engines.interval_seconds``."""
+
+    name: str
+
+    def tick(self, now_ns: int) -> list[Event]:
+        """Events to log now; a ``MacroActionCreated`` among them is queued for the controller."""
+        ...
+
+
 ENGINES: Registry[type] = Registry("engine")
 """Engine classes by name. Adding the thesis's "Engine X" is one module and one ``ENGINES.register``."""
 
@@ -64,7 +75,7 @@ def _load_builtin_engines() -> None:
     """Import the shipped engine modules so they register themselves (idempotent)."""
     import importlib
 
-    for module in ("babbling", "brainstorm", "understanding", "decision"):
+    for module in ("babbling", "brainstorm", "understanding", "decision", "curiosity"):
         try:
             importlib.import_module(f"mhbp.engines.{module}")
         except ModuleNotFoundError as exc:  # an engine module not written yet

@@ -1,0 +1,44 @@
+"""The curiosity engine: an example "Engine X" with intrinsic motivation (thesis 3.3.5, table 12).
+
+Each tick it asks the graph how many distinct perception names the run has perceived; when that
+number grew since its previous tick, it gives an intrinsic reward of ``engines.curiosity_reward``
+per newly perceived name — a reward for exploring the body, not for pleasing a tutor. It reads
+the graph only through a named query and writes nothing but events.
+
+Enable it with ``[engines] extra = ["curiosity"]``. A new engine is the same: one module with a
+class that has ``name``, ``__init__(ctx)`` and ``tick(now_ns)``, and one ``ENGINES.register``.
+"""
+
+from __future__ import annotations
+
+from mhbp.engines.base import ENGINES, EngineContext
+from recorders.events import Event, FeedbackGiven
+
+
+class CuriosityEngine:
+    """Rewards perceiving a perception name for the first time (intrinsic reward)."""
+
+    name = "curiosity"
+
+    def __init__(self, ctx: EngineContext) -> None:
+        self.ctx = ctx
+        self._known = 0
+
+    def tick(self, now_ns: int) -> list[Event]:
+        rows = self.ctx.graph.query("engine_distinct_perception_names")
+        names = int(rows[0]["names"]) if rows else 0
+        new, self._known = names - self._known, max(names, self._known)
+        if new <= 0:
+            return []
+        return [
+            FeedbackGiven(
+                t_ns=now_ns,
+                reward_id=self.ctx.ids.next(),
+                value=self.ctx.config.engines.curiosity_reward * new,
+                source="intrinsic",
+                note=f"curiosity: {new} perception name(s) perceived for the first time",
+            )
+        ]
+
+
+ENGINES.register(CuriosityEngine.name, CuriosityEngine)
