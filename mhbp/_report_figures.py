@@ -33,6 +33,8 @@ class RunTables:
     """Simulation time of the last event."""
     source: str = ""
     """Where the run came from (log or tables path), for the report's footnotes."""
+    log_status: str = ""
+    """For a log that is not complete (truncated): its status line; empty otherwise."""
 
 
 @dataclass

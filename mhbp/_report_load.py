@@ -48,7 +48,10 @@ def load_runs(path: Path, scratch: Path) -> list[RunTables]:
         if str(path) in exc.message:
             raise
         raise type(exc)(f"{path}: {exc.message}", hint=exc.hint) from None
-    return [read_run(scratch, result.run_id)]
+    run = read_run(scratch, result.run_id)
+    if not result.status.complete:
+        run.log_status = result.status.message
+    return [run]
 
 
 def _table(folder: Path, table: str, run_id: str, columns: tuple[str, ...]) -> pl.DataFrame:

@@ -26,6 +26,9 @@ def report(
 
     inputs = list(logs) if logs else default_logs()
     result = write_report(inputs, out)
+    for run in result.runs:
+        if run.log_status:
+            typer.echo(f"warning: {run.source}: {run.log_status}", err=True)
     typer.echo(f"report on {len(result.figures)} run(s) written to {result.out_dir}/")
     for path in (result.markdown, result.csv, *result.plots):
         typer.echo(f"  {path.name}")

@@ -18,7 +18,7 @@ import os
 import tempfile
 from collections import Counter
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from mhbp import _report_plots as plots
@@ -39,6 +39,8 @@ class Report:
     csv: Path
     plots: list[Path]
     figures: list[RunFigures]
+    runs: list[RunTables] = field(default_factory=list)
+    """The runs reported on, in report order (``log_status`` says when a log was truncated)."""
 
 
 def default_logs() -> list[Path]:
@@ -97,7 +99,8 @@ def render_markdown(runs: Sequence[RunTables], figs: Sequence[RunFigures], label
             "",
             f"- **Thesis:** {f.thesis_result or '(no thesis result in this run’s config)'}",
             f"- **This run:** {describe(f)}",
-            f"- run `{f.run_id}`, seed {f.seed}, from `{run.source}`",
+            f"- run `{f.run_id}`, seed {f.seed}, from `{run.source}`"
+            + (f" — **the log is {run.log_status}**" if run.log_status else ""),
             "",
         ]
     lines += ["## Plots", ""]
@@ -154,4 +157,5 @@ def write_report(inputs: Sequence[Path], out_dir: Path = DEFAULT_OUT, *, work_di
         csv=out_dir / "report.csv",
         plots=[out_dir / name for name in plots.PLOTS],
         figures=figs,
+        runs=runs,
     )

@@ -140,7 +140,8 @@ def test_a_truncated_log_is_read_and_said_to_be_truncated(mhbp: MhbpRunner, logs
 
     report = mhbp("report", "-o", tmp_path / "report", log)
     assert report.code == 0, report.err
-    assert (tmp_path / "report" / "report.md").is_file()
+    assert f"truncated after event {kept - 1}" in report.err and report.err.startswith("warning: ")
+    assert f"the log is truncated after event {kept - 1}" in (tmp_path / "report" / "report.md").read_text()
 
 
 def test_project_into_existing_tables_keeps_them_on_a_bad_log(mhbp: MhbpRunner, logs: dict[str, Path], tmp_path: Path) -> None:
