@@ -65,6 +65,13 @@ def main() -> None:
         # standalone_mode=False returns a command's exit code instead of exiting, and lets usage
         # errors escape as tracebacks: exit with the returned code, print usage errors as Click does.
         code = app(standalone_mode=False)
+    except click_exceptions.UsageError as exc:
+        # one line, like every other error: what was wrong, and where to read how to call it
+        where = exc.ctx.command_path if exc.ctx is not None else "mhbp"
+        message = exc.format_message().strip()
+        if message:  # a group called without a command has shown its help already
+            typer.echo(f"error: {where}: {message} (see '{where} --help')", err=True)
+        sys.exit(exc.exit_code)
     except click_exceptions.ClickException as exc:
         exc.show()
         sys.exit(exc.exit_code)

@@ -34,3 +34,14 @@ def test_an_escaping_exception_is_a_traceback_and_exit_1(mhbp: MhbpRunner, tmp_p
     assert result.code == 1
     assert result.err.startswith("Traceback (most recent call last):") and "FileNotFoundError" in result.err
     assert mhbp("--version").code == 0, "the server keeps serving"
+
+
+def test_usage_errors_are_one_line_naming_the_command(mhbp: MhbpRunner) -> None:
+    """A bad option value or an unknown command: one line, the command, and where the help is."""
+    for args, command, needle in (
+        (["record", "--seed", "abc", "baseline"], "mhbp record", "'--seed'"),
+        (["decisions", "--cycles", "0", "x.mcap"], "mhbp decisions", "'--cycles'"),
+        (["bogus"], "mhbp", "No such command 'bogus'"),
+    ):
+        line = mhbp(*args).one_error_line()
+        assert line.startswith(f"error: {command}: ") and needle in line and f"(see '{command} --help')" in line
