@@ -90,3 +90,12 @@ def open_driver(settings: Neo4jSettings) -> neo4j.Driver:
             hint="start the local server with 'mhbp db start' or point NEO4J_URI at a running one",
         ) from None
     return driver
+
+
+def driver_or_open(driver: neo4j.Driver | None, database: str | None) -> tuple[neo4j.Driver, str, bool]:
+    """``(driver, database, opened)``: the caller's driver, or one opened from
+    :func:`resolve_settings` (``opened`` is then True and the caller closes it)."""
+    if driver is not None:
+        return driver, database or "neo4j", False
+    settings = resolve_settings()
+    return open_driver(settings), database or settings.database, True

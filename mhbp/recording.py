@@ -195,14 +195,9 @@ def record(
         raise LogError(f"output folder {out.parent} does not exist", hint="create it or choose another -o")
     partial = partial_path(out)
 
-    own_driver = driver is None
-    if own_driver:
-        from mhbp.graphdb import open_driver, resolve_settings
+    from mhbp.graphdb import driver_or_open
 
-        settings = resolve_settings()
-        database = settings.database
-        driver = open_driver(settings)
-    database = database or "neo4j"
+    driver, database, own_driver = driver_or_open(driver, database)
     try:
         controller = Controller(body, config)
         projector = _TimedProjector(GraphProjector(driver, database=database))

@@ -164,14 +164,9 @@ def replay(
     elif ended is not None and ended.reason == "interrupted":
         notes.append(f"the recording was interrupted at t={ended.t_ns / 1e9:.3f} s; replaying up to there")
 
-    own_driver = driver is None
-    if own_driver:
-        from mhbp.graphdb import open_driver, resolve_settings
+    from mhbp.graphdb import driver_or_open
 
-        settings = resolve_settings()
-        database = settings.database
-        driver = open_driver(settings)
-    database = database or "neo4j"
+    driver, database, own_driver = driver_or_open(driver, database)
     wall0 = time.perf_counter()
     try:
         result.compared, result.difference, replayed = _run(

@@ -111,14 +111,9 @@ def ship(
     names = select(only)
     if out_dir is not None and not Path(out_dir).is_dir():
         raise ConfigError(f"--out-dir {out_dir} is not a folder", hint="create it first")
-    own = driver is None
-    if own:
-        from mhbp.graphdb import open_driver, resolve_settings
+    from mhbp.graphdb import driver_or_open
 
-        settings = resolve_settings()
-        database = settings.database
-        driver = open_driver(settings)
-    database = database or "neo4j"
+    driver, database, own = driver_or_open(driver, database)
     try:
         for name in names:
             if echo is not None:
