@@ -1,5 +1,7 @@
-// Brainstorm: the macro-action at position $offset of the run's Actions in id order (a total order).
+// Brainstorm: the macro-action at position $offset of the run's Actions in id order (a total
+// order); only those of direction $direction when it is not null.
 MATCH (a:Action {run: $run})
+WHERE $direction IS NULL OR a.direction = $direction
 WITH a
 ORDER BY a.id
 SKIP $offset

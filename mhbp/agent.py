@@ -340,12 +340,13 @@ class Agent:
         return _Job(step.action_id, tuple(step.calls), "decision", plan=steps, expected=dict(step.expected))
 
     def _explore(self, now: int) -> None:
-        """Brainstorm if memory holds two macro-actions, else babble (``out`` in the in/out mode);
+        """Brainstorm if memory holds two macro-actions, else babble — both ``out`` in the in/out mode
+        (perceiving is the ``in`` babble's job there);
         a disabled engine (``brainstorm.enabled`` / ``babbling.enabled`` false) is not asked."""
         made = False
         if self.config.brainstorm.enabled:
             self.projector.flush()
-            made = self._queue_action(self.brainstorm.brainstorm(now), urgent=True)
+            made = self._queue_action(self.brainstorm.brainstorm(now, direction=self._explore_direction()), urgent=True)
         if not made:
             self._fallback_babble(now, self._explore_direction())
 

@@ -109,3 +109,31 @@ def test_brainstorm_needs_two_actions(neo4j_driver, neo4j_settings, run_id) -> N
     engine = BrainstormEngine(EngineContext(config=RunConfig(), rng=named_stream(1, "brainstorm"), graph=graph, body=None, ids=IdCounter()))
     assert engine.memory_size() == 0
     assert engine.brainstorm(0) == []
+
+
+def test_brainstorm_out_combines_only_out_actions(neo4j_driver, neo4j_settings, run_id) -> None:
+    """In the in/out mode exploring means moving: ``direction="out"`` never picks a perception action."""
+    projector = GraphProjector(neo4j_driver, database=neo4j_settings.database)
+    header = RunStarted(t_ns=0, run_id=run_id, experiment="test", seed=1, config=RunConfig().to_dict(),
+                        body_name="atlas", body_sha256="0" * 64, versions={})
+    projector.process_event(0, header)
+    perceive = (MicroCall("function_0005", {"motor": "RArmShx"}),)
+    actions = [(1, perceive, "in"), (2, (_move("RArmShx", 0.1),), "out"), (3, perceive, "in"),
+               (4, (MicroCall("function_0007", {"motor": "LArmShx", "delta": 0.1}),), "out"), (5, perceive, "in")]
+    for index, (aid, calls, direction) in enumerate(actions, start=1):
+        projector.process_event(index, MacroActionCreated(t_ns=index, action_id=aid, engine="babbling", calls=calls, direction=direction))
+    projector.flush()
+    try:
+        graph = GraphReader(neo4j_driver, neo4j_settings.database, run_id)
+        controller = Controller(load_body("atlas"), RunConfig())
+        engine = BrainstormEngine(EngineContext(config=RunConfig(), rng=named_stream(3, "brainstorm"), graph=graph,
+                                                body=controller, ids=IdCounter(start=10)))
+        assert engine.memory_size() == 5 and engine.memory_size("out") == 2 and engine.memory_size("in") == 3
+        for i in range(15):
+            (event,) = engine.brainstorm(100 + i, direction="out")
+            assert sorted(event.parents) == [2, 4]
+            assert event.direction == "out" and all(c.function != "function_0005" for c in event.calls)
+        parents = {p for i in range(30) for e in engine.brainstorm(200 + i) for p in e.parents}
+        assert parents & {1, 3, 5}, "without a direction every action can be picked"
+    finally:
+        projector.drop(run_id)

@@ -27,14 +27,17 @@ class BrainstormEngine:
         self.invalid = 0
         """Combinations the controller refused to validate (none made)."""
 
-    def memory_size(self) -> int:
-        """Macro-actions in the run's graph (flush the projector first)."""
-        rows = self.ctx.graph.query("engine_action_count")
+    def memory_size(self, direction: str | None = None) -> int:
+        """Macro-actions in the run's graph (flush the projector first); only ``direction`` ones when given."""
+        rows = self.ctx.graph.query("engine_action_count", direction=direction)
         return int(rows[0]["n"]) if rows else 0
 
-    def brainstorm(self, now_ns: int) -> list[Event]:
-        """One brainstormed macro-action as ``[MacroActionCreated]``, or ``[]``."""
-        count = self.memory_size()
+    def brainstorm(self, now_ns: int, direction: str | None = None) -> list[Event]:
+        """One brainstormed macro-action as ``[MacroActionCreated]``, or ``[]``.
+
+        ``direction="out"`` combines only ``out`` macro-actions (exploring movement in the in/out
+        mode of experiment 7, where perceiving is the ``in`` babble's job)."""
+        count = self.memory_size(direction)
         if count < 2:
             return []
         rng = self.ctx.rng
@@ -42,8 +45,8 @@ class BrainstormEngine:
         second = int(rng.integers(count - 1))
         if second >= first:
             second += 1
-        id_a, calls_a = self._action_at(first)
-        id_b, calls_b = self._action_at(second)
+        id_a, calls_a = self._action_at(first, direction)
+        id_b, calls_b = self._action_at(second, direction)
         calls = combine(calls_a, calls_b, rng)
         if not calls:  # fig. 33 can keep nothing: keep one element of the two instead
             pool = calls_a + calls_b
@@ -71,10 +74,10 @@ class BrainstormEngine:
             )
         ]
 
-    def _action_at(self, offset: int) -> tuple[int, list[MicroCall]]:
+    def _action_at(self, offset: int, direction: str | None = None) -> tuple[int, list[MicroCall]]:
         from mhbp.engines.decision import parse_calls
 
-        rows = self.ctx.graph.query("engine_action_at", offset=offset)
+        rows = self.ctx.graph.query("engine_action_at", offset=offset, direction=direction)
         if not rows:
             from mhbp.errors import GraphError
 
