@@ -50,3 +50,14 @@ def neo4j_env(neo4j_settings) -> dict[str, str]:
         "NEO4J_PASSWORD": neo4j_settings.password,
         "NEO4J_DATABASE": neo4j_settings.database,
     }
+
+
+@pytest.fixture()
+def cleanup(neo4j_driver, neo4j_settings) -> Iterator[list[str]]:
+    """Run ids to drop from the shared database after the test (append them as you record)."""
+    from projections.fingerprint import graph_drop
+
+    ids: list[str] = []
+    yield ids
+    for run in ids:
+        graph_drop(neo4j_driver, neo4j_settings.database, run)

@@ -4,21 +4,12 @@ from __future__ import annotations
 
 import dataclasses
 
-import pytest
 
 from mhbp.compare import first_difference
 from mhbp.recording import record, resolve_config
-from projections.fingerprint import graph_drop
 from recorders.events import MacroActionCreated, MicroActionExecuted, MicroCall, RunEnded
 from recorders.reader import read_events
 
-
-@pytest.fixture()
-def cleanup(neo4j_driver, neo4j_settings):
-    ids: list[str] = []
-    yield ids
-    for run in ids:
-        graph_drop(neo4j_driver, neo4j_settings.database, run)
 
 
 def test_same_seed_same_bytes_other_seed_first_difference(tmp_path, neo4j_driver, neo4j_settings, cleanup, run_id) -> None:

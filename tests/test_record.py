@@ -11,18 +11,10 @@ from pathlib import Path
 import pytest
 
 from mhbp.recording import partial_path, project_events_as, record, resolve_config, run_id_for
-from projections.fingerprint import graph_drop, graph_fingerprint
+from projections.fingerprint import graph_fingerprint
 from recorders.events import DecisionMade, FeedbackGiven, MacroActionCreated, MicroActionExecuted, RunEnded
 from recorders.reader import read_events
 
-
-@pytest.fixture()
-def cleanup(neo4j_driver, neo4j_settings):
-    """Run ids to drop from the shared database after the test."""
-    ids: list[str] = []
-    yield ids
-    for run in ids:
-        graph_drop(neo4j_driver, neo4j_settings.database, run)
 
 
 def _record(config, seed, out: Path, driver, settings, cleanup, **kw):

@@ -11,7 +11,6 @@ from pathlib import Path
 
 import pytest
 
-from projections.fingerprint import graph_drop
 from recorders.events import FeedbackGiven, RunEnded
 from recorders.reader import read_events
 
@@ -34,13 +33,6 @@ def _wait_for(path: Path, proc: subprocess.Popen, what: str, limit: float = 60.0
             pytest.fail(f"no {what} after {limit} s")
         time.sleep(0.1)
 
-
-@pytest.fixture()
-def cleanup(neo4j_driver, neo4j_settings):
-    ids: list[str] = []
-    yield ids
-    for run in ids:
-        graph_drop(neo4j_driver, neo4j_settings.database, run)
 
 
 def test_record_writes_a_log_and_a_summary(tmp_path, run_id, cleanup, neo4j_settings, neo4j_env) -> None:

@@ -11,17 +11,10 @@ import pytest
 from mhbp.recording import project_events_as, record, resolve_config
 from mhbp.replay import replay, scratch_run_id
 from mhbp.shipped import SEED, SHIPPED, shipped_path
-from projections.fingerprint import graph_drop, graph_fingerprint
+from projections.fingerprint import graph_fingerprint
 from recorders.events import RunEnded
 from recorders.reader import open_log, read_events
 
-
-@pytest.fixture()
-def cleanup(neo4j_driver, neo4j_settings):
-    ids: list[str] = []
-    yield ids
-    for run in ids:
-        graph_drop(neo4j_driver, neo4j_settings.database, run)
 
 
 @pytest.mark.parametrize("name", list(SHIPPED))
