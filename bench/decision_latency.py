@@ -29,7 +29,7 @@ import numpy as np
 from mhbp import cypher
 from mhbp.config import RunConfig
 from mhbp.engines.base import EngineContext
-from mhbp.engines.decision import DecisionEngine, ensure_indexes
+from mhbp.engines.decision import DecisionEngine
 from mhbp.graph_read import GraphReader
 from mhbp.graphdb import open_driver, resolve_settings
 from mhbp.ids import IdCounter
@@ -139,7 +139,6 @@ def main() -> int:
     database = settings.database
     run_id = f"bench-decision-{uuid.uuid4().hex[:10]}"
     ensure_schema(driver, database)  # the projector's constraints and indexes, as in a real run
-    ensure_indexes(driver, database)
     config = RunConfig()
     synthetic = Synthetic(driver, database, run_id)
     print(f"run {run_id}; decision config: max_hops={config.decision.max_hops}, threshold="

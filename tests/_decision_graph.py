@@ -104,9 +104,7 @@ def engine(driver: neo4j.Driver, database: str, run_id: str, config: RunConfig, 
 
 
 def ensure_schema(driver: neo4j.Driver, database: str) -> None:
-    """The projector's constraints and indexes, and the Decision Engine's own index."""
-    from mhbp.engines.decision import ensure_indexes
+    """The projector's constraints and indexes (the Decision Engine's (run, name, value) index among them)."""
     from projections.graph import ensure_schema as projector_schema
 
     projector_schema(driver, database)
-    ensure_indexes(driver, database)

@@ -15,7 +15,6 @@ import re
 from dataclasses import dataclass, field
 from typing import Any
 
-from mhbp import cypher
 from mhbp.config import RunConfig
 from mhbp.engines import _paths, _similarity
 from mhbp.engines.base import ENGINES, EngineContext
@@ -272,12 +271,3 @@ def parse_calls(text: Any, action_id: int) -> tuple[MicroCall, ...]:
 
 
 ENGINES.register(DecisionEngine.name, DecisionEngine)
-
-
-def ensure_indexes(driver: Any, database: str = "neo4j") -> None:
-    """Create the index the similarity search seeks on, (run, name, value) of Perception, if missing.
-
-    The projector's schema (``cypher/schema_graph.cypher``) creates the same index for every
-    projected graph; this lets a bench or a foreign database get it without projecting.
-    It makes the value range of ``decision_similar_readings`` an index seek, not a scan."""
-    driver.execute_query(cypher.load("decision_index_perception_name"), database_=database)
