@@ -76,8 +76,4 @@ def _load_builtin_engines() -> None:
     import importlib
 
     for module in ("babbling", "brainstorm", "understanding", "decision", "curiosity"):
-        try:
-            importlib.import_module(f"mhbp.engines.{module}")
-        except ModuleNotFoundError as exc:  # an engine module not written yet
-            if exc.name != f"mhbp.engines.{module}":
-                raise
+        importlib.import_module(f"mhbp.engines.{module}")
