@@ -18,9 +18,10 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from mhbp import neo4j_server, paths
-from mhbp._neo4j_install import install_root
-from mhbp.neo4j_server import ServerConfig
+from mhbp import paths
+from mhbp.graphdb import server as neo4j_server
+from mhbp.graphdb.install import install_root
+from mhbp.graphdb.server import ServerConfig
 
 
 def _free_port() -> int:

@@ -27,11 +27,11 @@ import neo4j
 import numpy as np
 
 from mhbp import cypher
-from mhbp.config import RunConfig
+from mhbp.config.model import RunConfig
 from mhbp.engines.base import EngineContext
 from mhbp.engines.decision import DecisionEngine
-from mhbp.graph_read import GraphReader
-from mhbp.graphdb import open_driver, resolve_settings
+from mhbp.graphdb.read import GraphReader
+from mhbp.graphdb.connect import open_driver, resolve_settings
 from mhbp.ids import IdCounter
 from projections.graph import ensure_schema
 

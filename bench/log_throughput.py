@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from recorders._samples import sample_header, sample_run
+from tests.factories.samples import sample_header, sample_run
 from recorders.events import RunEnded, encode
 from recorders.reader import open_log, read_events
 from recorders.writer import LogWriter

@@ -27,8 +27,9 @@ from typing import Any
 import neo4j
 
 from mhbp import cypher
-from mhbp.graphdb import open_driver, resolve_settings
-from projections import _rows, _synthetic
+from mhbp.graphdb.connect import open_driver, resolve_settings
+from projections import _rows
+from tests.factories import synthetic as _synthetic
 from projections._chain import plan_chain
 from projections.fingerprint import graph_drop, graph_stats
 from projections.graph import GraphProjector

@@ -25,8 +25,8 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args()
 
-    from mhbp.graphdb import open_driver, resolve_settings
-    from mhbp.recording import record, resolve_config
+    from mhbp.graphdb.connect import open_driver, resolve_settings
+    from mhbp.run.record import record, resolve_config
     from projections.fingerprint import graph_drop
 
     settings = resolve_settings()

@@ -19,15 +19,15 @@ from pathlib import Path
 
 
 def main() -> None:
-    from mhbp.shipped import SEED, SHIPPED, shipped_path
+    from mhbp.replay.shipped import SEED, SHIPPED, shipped_path
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("experiments", nargs="*", default=list(SHIPPED))
     args = parser.parse_args()
 
-    from mhbp.graphdb import open_driver, resolve_settings
-    from mhbp.recording import record, resolve_config
-    from mhbp.replay import replay
+    from mhbp.graphdb.connect import open_driver, resolve_settings
+    from mhbp.run.record import record, resolve_config
+    from mhbp.replay.run import replay
     from projections.fingerprint import graph_drop
 
     settings = resolve_settings()

@@ -29,7 +29,7 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from mhbp.body import Controller, load_body  # noqa: E402
-from mhbp.config import RunConfig  # noqa: E402
+from mhbp.config.model import RunConfig  # noqa: E402
 from mhbp.ids import IdCounter  # noqa: E402
 from recorders.events import MicroCall  # noqa: E402
 

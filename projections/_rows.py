@@ -24,7 +24,7 @@ def calls_json(calls: tuple[MicroCall, ...]) -> str:
 def render_source(calls: tuple[MicroCall, ...]) -> str:
     """The fig. 16 text of a macro-action, for people to read (never executed)."""
     try:
-        from mhbp.body.macro import render_source as body_render  # the body's own renderer
+        from mhbp.actions.macro import render_source as body_render  # the body's own renderer
     except ImportError:
         body_render = None
     if body_render is not None:

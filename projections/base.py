@@ -103,7 +103,7 @@ def check_header(header: RunStarted, where: str) -> None:
 
 def graph_options(config: dict[str, Any], where: str) -> tuple[str, bool, bool]:
     """``(sequence_rel, created_rel, generic_sequence)`` from a header's config dict, validated."""
-    from mhbp.config import GraphSection
+    from mhbp.config.model import GraphSection
     from mhbp.errors import ConfigError
 
     section = config.get("graph", {}) or {}
@@ -123,7 +123,7 @@ def graph_options(config: dict[str, Any], where: str) -> tuple[str, bool, bool]:
 
 def parameters(config: dict[str, Any]) -> list[dict[str, Any]]:
     """The table 11 parameters of a run, ``[{name, value}]`` in name order (defaults filled in)."""
-    from mhbp.config import RunConfig
+    from mhbp.config.model import RunConfig
 
     defaults = RunConfig().to_dict()
     rows = []

@@ -35,7 +35,7 @@ from recorders.events import (
 
 from mhbp.errors import LogError
 from projections import _rows
-from projections._table_schema import SCHEMAS, TABLE_KINDS
+from projections.table_schema import SCHEMAS, TABLE_KINDS
 from projections.base import canonical_json, check_header
 
 DEFAULT_BATCH_SIZE = 50_000

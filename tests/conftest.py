@@ -16,8 +16,8 @@ os.environ.setdefault("COLUMNS", "120")
 @pytest.fixture(scope="session")
 def neo4j_settings() -> Iterator:
     """``NEO4J_*`` settings, else the local server's; a local server started here is stopped at the end."""
-    from mhbp import neo4j_server
-    from mhbp.graphdb import resolve_settings, settings_from_env
+    from mhbp.graphdb import server as neo4j_server
+    from mhbp.graphdb.connect import resolve_settings, settings_from_env
 
     started_here = settings_from_env() is None and not neo4j_server.server_status().running
     yield resolve_settings(start_local=True)
@@ -27,7 +27,7 @@ def neo4j_settings() -> Iterator:
 
 @pytest.fixture(scope="session")
 def neo4j_driver(neo4j_settings) -> Iterator:
-    from mhbp.graphdb import open_driver
+    from mhbp.graphdb.connect import open_driver
 
     driver = open_driver(neo4j_settings)
     yield driver

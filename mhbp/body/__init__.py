@@ -9,7 +9,7 @@ See ``_model`` for discovery rules, ``microactions`` for the micro-action defini
 
 from __future__ import annotations
 
-from mhbp.body._model import ActuatorInfo, Body, JointInfo, SensorInfo, load_body
+from mhbp.body.model import ActuatorInfo, Body, JointInfo, SensorInfo, load_body
 from mhbp.body.controller import Controller
 
 __all__ = ["ActuatorInfo", "Body", "Controller", "JointInfo", "SensorInfo", "load_body"]

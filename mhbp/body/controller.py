@@ -36,9 +36,9 @@ import mujoco
 import numpy as np
 
 from mhbp.body import perception
-from mhbp.body._model import Body, JointInfo
-from mhbp.body.microactions import MicroActionSpec, check_params, resolve, spec_of
-from mhbp.config import RunConfig
+from mhbp.body.model import Body, JointInfo
+from mhbp.actions.specs import MicroActionSpec, check_params, resolve, spec_of
+from mhbp.config.model import RunConfig
 from mhbp.errors import BodyError, MicroActionError, did_you_mean
 from mhbp.ids import IdCounter
 from recorders.events import Event, JointStates, MicroActionExecuted, MicroCall, PerceptionRecorded

@@ -19,7 +19,7 @@ from collections.abc import Callable
 import mujoco
 import numpy as np
 
-from mhbp.body._model import Body, SensorInfo
+from mhbp.body.model import Body, SensorInfo
 
 CAMERA_GRID = (3, 3)
 """Rows, columns of the intensity grid a camera reading gives."""

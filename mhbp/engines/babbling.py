@@ -42,7 +42,7 @@ class BabblingEngine:
     name = "babbling"
 
     def __init__(self, ctx: EngineContext) -> None:
-        from mhbp.body.microactions import MICRO_ACTIONS
+        from mhbp.actions.specs import MICRO_ACTIONS
 
         self.ctx = ctx
         self.config = ctx.config
@@ -84,7 +84,7 @@ class BabblingEngine:
             calls = [call] * n
         if not calls:
             return []
-        from mhbp.body.macro import direction_of
+        from mhbp.actions.macro import direction_of
 
         return [
             MacroActionCreated(

@@ -12,8 +12,8 @@ from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
-from mhbp.config import RunConfig
-from mhbp.graph_read import GraphReader
+from mhbp.config.model import RunConfig
+from mhbp.graphdb.read import GraphReader
 from mhbp.ids import IdCounter
 from mhbp.registry import Registry
 from recorders.events import Event
@@ -59,7 +59,7 @@ ENGINES: Registry[type] = Registry("engine")
 
 def engine_rng(seed: int, name: str) -> np.random.Generator:
     """The own stream of engine ``name`` in run ``seed`` (a SeedSequence child keyed by CRC-32 of the name)."""
-    from mhbp.engines._seeding import named_stream
+    from mhbp.seeding import named_stream
 
     return named_stream(seed, name)
 

@@ -61,7 +61,7 @@ class BrainstormEngine:
         except MicroActionError:
             self.invalid += 1
             return []
-        from mhbp.body.macro import direction_of
+        from mhbp.actions.macro import direction_of
 
         return [
             MacroActionCreated(

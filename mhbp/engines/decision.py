@@ -15,8 +15,9 @@ import re
 from dataclasses import dataclass, field
 from typing import Any
 
-from mhbp.config import RunConfig
-from mhbp.engines import _paths, _similarity
+from mhbp.config.model import RunConfig
+from mhbp.engines import paths as _paths
+from mhbp.engines import similarity as _similarity
 from mhbp.engines.base import ENGINES, EngineContext
 from mhbp.errors import ConfigError, GraphError
 from recorders.events import CandidatePath, DecisionMade, Event, MacroActionCreated, MicroCall, StateCreated

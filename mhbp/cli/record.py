@@ -1,0 +1,157 @@
+"""``mhbp record`` (run an experiment into a log) and ``mhbp tutor`` (reward a running recording)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import typer
+
+tutor_app = typer.Typer(
+    help=(
+        "Be the human tutor of a running recording (one started with 'mhbp record … --tutor human'). "
+        "The recording listens on 127.0.0.1 and logs what you send at its current simulation time."
+    ),
+    no_args_is_help=True,
+)
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``record`` and ``tutor`` to the root app."""
+    app.command("record")(record_command)
+    app.add_typer(tutor_app, name="tutor")
+
+
+def record_command(
+    target: str = typer.Argument(
+        ..., metavar="CONFIG|EXPERIMENT",
+        help="An experiment name (baseline, experiment-01 … experiment-11; see 'mhbp experiments') or the path of a TOML config.",
+    ),
+    seed: int = typer.Option(0, "--seed", help="Seed of the run's random streams; the same seed gives a byte-identical log."),
+    sim_seconds: float = typer.Option(None, "--sim-seconds", help="Simulated seconds to run (default: the config's run.sim_seconds)."),
+    tutor: str = typer.Option(
+        None, "--tutor",
+        help="Who gives rewards: 'scripted' (seeded, rewards the config's tutor.task), 'human' (you, with 'mhbp tutor reward') or 'none'. Default: the config's tutor.kind.",
+    ),
+    body: str = typer.Option(None, "--body", help="The body: 'atlas' (shipped) or the path of another MJCF .xml file."),
+    output: Path = typer.Option(None, "-o", "--output", help="Log file to write (default: ./<run id>.mcap). Written as LOG.partial and renamed when the run ends."),
+    realtime: bool = typer.Option(False, "--realtime", help="Pace the simulation to the wall clock, so a person can follow (and tutor) it."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar; print only the summary."),
+    run_id: str = typer.Option(
+        None, "--run-id",
+        help="Name of the run in the log and the graph (default: <experiment>-s<seed>-<hash of the config>). A graph already stored under it is replaced.",
+    ),
+) -> None:
+    """Run an experiment: the agent babbles, brainstorms, decides and is rewarded while every event
+    goes to an MCAP log and, live, into the Neo4j graph. Ctrl-C ends the run cleanly (the log is complete)."""
+    from mhbp.run.record import record, resolve_config
+
+    config = resolve_config(target, sim_seconds=sim_seconds, tutor=tutor, body=body)
+    total = config.run.sim_seconds
+    progress, on_step, on_start = _progress(total, quiet)
+    with progress if progress is not None else _Null():
+        result = record(config, seed, out=output, realtime=realtime, on_step=on_step, on_start=on_start, run_id=run_id)
+        if on_step is not None:
+            on_step(result.stats, final=True)
+    _summary(result)
+    if not result.completed:
+        raise typer.Exit(130)
+
+
+def _progress(total: float, quiet: bool) -> tuple[Any, Any, Any]:
+    if quiet:
+        return None, None, None
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    progress = Progress(
+        TextColumn("[bold]recording"),
+        BarColumn(),
+        TextColumn("{task.fields[sim]:>7.1f}/{task.total:.0f} s sim"),
+        TextColumn("decisions {task.fields[decisions]}/{task.fields[cycles]}"),
+        TextColumn("rewards {task.fields[rewards]}"),
+        TimeElapsedColumn(),
+        transient=False,
+    )
+    task = progress.add_task("record", total=total, sim=0.0, decisions=0, cycles=0, rewards=0)
+    last = [-1.0]
+
+    def on_step(stats: Any, final: bool = False) -> None:
+        sim = stats.sim_ns / 1e9
+        if final or sim - last[0] >= 0.5:
+            last[0] = sim
+            progress.update(task, completed=min(sim, total), sim=sim, decisions=stats.decisions_taken, cycles=stats.cycles, rewards=stats.rewards)
+
+    def on_start(header: Any, partial: Path) -> None:
+        progress.console.print(f"run {header.run_id}: writing {partial}")
+        if header.config.get("tutor", {}).get("kind") == "human":
+            progress.console.print("tutor: send rewards with 'mhbp tutor reward +10 [--note …]'")
+
+    return progress, on_step, on_start
+
+
+class _Null:
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+
+def _summary(result: Any) -> None:
+    s = result.stats
+    feedback = ", ".join(f"{k} {v}" for k, v in sorted(s.feedback_by_source.items())) or "none"
+    actions = ", ".join(f"{k} {v}" for k, v in sorted(s.actions_by_engine.items())) or "none"
+    fallbacks = ", ".join(f"{k} {v}" for k, v in sorted(s.outcomes.items()) if k != "decide") or "none"
+    rtf = result.realtime_factor
+    lines = [
+        f"log      {result.path} ({s.ended})",
+        f"run      {result.header.run_id}",
+        f"time     {s.sim_ns / 1e9:.1f} s simulated in {result.wall_seconds:.1f} s wall "
+        f"(real-time factor {rtf:.2f}{'' if math.isfinite(rtf) else ''}; {result.flush_seconds:.1f} s in graph writes)",
+        f"events   {s.events}",
+        f"actions  {actions}; {s.micro_actions} micro-actions",
+        f"cycles   {s.cycles}: decisions taken {s.decisions_taken}, fallbacks {s.fallbacks} ({fallbacks}); "
+        f"plan steps {s.plan_steps_done}, drifts {s.drifts}",
+        f"feedback {s.rewards} ({feedback}); sum {s.reward_sum:+.2f}; pain {s.pain} clipped moves",
+    ]
+    if s.rejected_inputs:
+        lines.append(f"rejected {s.rejected_inputs} tutor message(s)")
+    typer.echo("\n".join(lines))
+
+
+@tutor_app.command("reward")
+def tutor_reward(
+    value: str = typer.Argument(..., metavar="VALUE", help="The reward, e.g. +10 or 1.5; for a penalty use 'mhbp tutor penalty 10' (or '-- -10')."),
+    note: str = typer.Option("", "--note", help="A short note stored with the Reward node (at most 200 characters)."),
+) -> None:
+    """Send a reward to the running recording; it is logged at the recording's current simulation time."""
+    _send(_number(value), note)
+
+
+@tutor_app.command("penalty")
+def tutor_penalty(
+    value: str = typer.Argument(..., metavar="VALUE", help="Size of the penalty, e.g. 10 (sent as -10)."),
+    note: str = typer.Option("", "--note", help="A short note stored with the Reward node (at most 200 characters)."),
+) -> None:
+    """Send a penalty (a negative reward) to the running recording."""
+    _send(-abs(_number(value)), note)
+
+
+def _number(text: str) -> float:
+    from mhbp.errors import TutorError
+
+    try:
+        value = float(text)
+    except ValueError:
+        raise TutorError(f"reward {text!r} is not a number", hint="e.g. 'mhbp tutor reward +10'") from None
+    if not math.isfinite(value):
+        raise TutorError(f"reward {text!r} must be a finite number")
+    return value
+
+
+def _send(value: float, note: str) -> None:
+    from mhbp.run.tutor import send_reward
+
+    answer = send_reward(value, note)
+    typer.echo(f"sent {value:+g} to run {answer.get('run_id')}")

@@ -1,0 +1,96 @@
+"""``mhbp replay`` (re-run a log and verify every event) and ``mhbp ship-logs`` (re-record the shipped logs)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import typer
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``replay`` and ``ship-logs`` to the root app."""
+    app.command("replay")(replay_command)
+    app.command("ship-logs")(ship_logs_command)
+
+
+def replay_command(
+    target: str = typer.Argument(
+        ..., metavar="EXPERIMENT|LOG",
+        help="An experiment name such as experiment-08 (replays the shipped data/logs/experiment-08.mcap) or the path of any .mcap log.",
+    ),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar and no Decision Engine log; print only the summary and the verdict."),
+) -> None:
+    """Re-run a recorded run from its log alone (config, seed, body, recorded tutor input) and
+    compare every event with the log. Prints the Decision Engine's log and a summary; exits 0 when
+    every event matches, 1 with the first difference (event index, kind, field, both values)."""
+    from mhbp.replay.summary import summarize
+    from mhbp.report.decision_log import decision_lines
+    from mhbp.errors import ReplayMismatchError
+    from mhbp.replay.run import replay, resolve_log
+
+    path = resolve_log(target)
+    progress, on_step = (None, None) if quiet else _progress(path)
+    if progress is not None:
+        with progress:
+            result = replay(path, on_step=on_step)
+    else:
+        result = replay(path)
+    if not quiet:
+        for text in decision_lines(result.events):
+            typer.echo(text)
+        typer.echo("")
+    typer.echo(f"replay   {result.path} (run {result.header.run_id}, experiment {result.header.experiment}, seed {result.header.seed})")
+    for text in summarize(result.events).lines():
+        typer.echo(text)
+    for note in result.notes:
+        typer.echo(f"note          {note}")
+    typer.echo(f"wall          {result.wall_seconds:.1f} s")
+    if result.difference is not None:
+        d = result.difference
+        raise ReplayMismatchError(
+            f"replay of {result.path} diverged at event {d.index} ({d.kind}), field {d.field}: "
+            f"the log has {d.a!r}, the replay produced {d.b!r}",
+            hint=f"{d.index} of {result.logged} events matched; if behaviour changed on purpose, re-record with 'mhbp ship-logs'",
+        )
+    typer.echo(f"match         all {result.compared} events equal the log's")
+
+
+def _progress(path: Path) -> tuple[Any, Any]:
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from recorders.reader import open_log
+
+    reader = open_log(path)
+    total = max(reader.status().last_t_ns / 1e9, 1e-9)
+    progress = Progress(
+        TextColumn("[bold]replaying"),
+        BarColumn(),
+        TextColumn("{task.fields[sim]:>7.1f}/{task.total:.1f} s sim"),
+        TextColumn("events {task.fields[events]}"),
+        TimeElapsedColumn(),
+        transient=True,
+    )
+    task = progress.add_task("replay", total=total, sim=0.0, events=0)
+    last = [-1.0]
+
+    def on_step(stats: Any) -> None:
+        sim = stats.sim_ns / 1e9
+        if sim - last[0] >= 0.5:
+            last[0] = sim
+            progress.update(task, completed=min(sim, total), sim=sim, events=stats.events)
+
+    return progress, on_step
+
+
+def ship_logs_command(
+    only: list[str] = typer.Option(None, "--only", help="Re-record only this experiment (repeatable), e.g. --only experiment-08."),
+    out_dir: Path = typer.Option(None, "--out-dir", help="Folder to write the logs to (default: the repository's data/logs)."),
+) -> None:
+    """Re-record the shipped logs data/logs/<experiment>.mcap with their fixed seed, scripted tutor
+    and simulated length (see mhbp/replay/shipped.py). Run it when behaviour changed on purpose; the
+    reproducibility tests then check the new logs replay exactly."""
+    from mhbp.replay.shipped import ship
+
+    for line in ship(only=only or None, out_dir=out_dir, echo=typer.echo):
+        typer.echo(line)

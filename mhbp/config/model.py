@@ -1,0 +1,240 @@
+"""The run config: typed, documented fields; defaults are the thesis baseline (table 13).
+
+A config is resolved from ``experiments/<name>.toml`` files, each naming the
+experiment it ``extends`` and carrying only its own changes. The resolved config
+is written into every log's run header (``RunConfig.to_dict()``), and a replay
+rebuilds it from there (``RunConfig.from_dict()``).
+
+Sections map one-to-one to TOML tables: ``[run]``, ``[body]``, ``[micro_actions]``,
+``[pain]``, ``[perception]``, ``[babbling]``, ``[brainstorm]``, ``[tutor]``,
+``[decision]``, ``[graph]``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+ALL_FUNCTIONS = (
+    "function_0001",
+    "function_0002",
+    "function_0003",
+    "function_0004",
+    "function_0005",
+    "function_0006",
+    "function_0007",
+)
+
+
+@dataclass(frozen=True)
+class RunSection:
+    """Timing of the simulation."""
+
+    sim_seconds: float = 60.0
+    """How long a recording runs, in simulated seconds."""
+    timestep: float = 0.002
+    """MuJoCo's fixed integration step, in seconds."""
+    micro_action_seconds: float = 0.25
+    """Simulation time one micro-action takes (motors need time to move)."""
+    joint_state_hz: float = 5.0
+    """Rate of JointStates events, for viewing only."""
+    flush_seconds: float = 1.0
+    """The log's chunks are closed at least this often in simulation time."""
+
+
+@dataclass(frozen=True)
+class BodySection:
+    path: str = "atlas"
+    """``atlas`` (the shipped body, ``data/atlas.xml``) or a path to another MJCF file."""
+
+
+@dataclass(frozen=True)
+class MicroActionsSection:
+    """Which micro-actions and motors the engines may use."""
+
+    enabled: tuple[str, ...] = ALL_FUNCTIONS
+    """Micro-actions the engines may put into macro-actions (experiment 1 removes function_0006)."""
+    out_motors: tuple[str, ...] = ()
+    """Motors that ``out`` micro-actions may move; empty = every motor (experiment 10: right arm)."""
+    in_motors: tuple[str, ...] = ()
+    """Motors that ``in`` micro-actions may perceive; empty = every motor."""
+    relative_step: float = 0.5
+    """Largest |delta| (radians) that function_0007 draws for a relative move."""
+    f0007_keeps_position: bool = False
+    """Thesis bug fixed in experiment 8: False = function_0007 does not update the controller's remembered position."""
+    f0007_perceives: bool = False
+    """Experiment 8: function_0007 also calls function_0005 on the motor it moved."""
+    wait_seconds: float = 0.5
+    """Default duration of function_0004 (do nothing)."""
+
+
+@dataclass(frozen=True)
+class PainSection:
+    recorded: bool = False
+    """Thesis bug fixed in experiment 7: False = pain is felt (clipped) but no pain Reward is recorded."""
+    penalty: float = -0.5
+    """Value of the pain Reward for a commanded position outside a joint's range."""
+    painless_reward: float = 0.0
+    """Automatic reward for a move without pain; experiment 9 sets +0.5 (0 = off)."""
+
+
+@dataclass(frozen=True)
+class PerceptionSection:
+    """The attention mechanism: what is perceived, how much."""
+
+    per_cycle: int = 0
+    """Extra motor perceptions the agent takes every Decision Engine cycle (experiment 5 raises it)."""
+    focus: tuple[str, ...] = ()
+    """PerceptionFocus (table 11): motors perceived first; empty = any."""
+
+
+@dataclass(frozen=True)
+class BabblingSection:
+    enabled: bool = True
+    mode: str = "repeat"
+    """``repeat``: one micro-action, same parameters, n times (fig. 32). ``in_out`` (experiment 7):
+    ``out`` repeats one micro-action with fresh random parameters, ``in`` combines different perceptions."""
+    interval_seconds: float = 2.0
+    """Own timer of the baseline (uncoordinated with the Decision Engine); 0 = only when asked."""
+    min_repeat: int = 2
+    max_repeat: int = 5
+    """n in fig. 32 is drawn from [min_repeat, max_repeat]; also MacroActionMaxSize for babbling."""
+    decrease_rate: float = 0.0
+    """BabblingDecreaseRate (table 11): the babbling timer's interval grows by this factor per babble."""
+    in_weight: float = 1.0
+    """Relative weight of each ``in`` (perception) micro-action when babbling draws the micro-action
+    to repeat; every ``out`` micro-action weighs 1. Experiment 5 raises it ("increase ... the
+    frequency of perception micro-actions"); 1 = uniform draw over the enabled micro-actions."""
+
+
+@dataclass(frozen=True)
+class BrainstormSection:
+    enabled: bool = True
+    interval_seconds: float = 3.0
+    """Own timer of the baseline; 0 = only when asked."""
+    nudge: float = 0.5
+    """Numeric parameters change by ``randint(0,1) - 0.5`` times ``2 * nudge`` (fig. 34: ±0.5)."""
+    pausing: float = 0.0
+    """BrainstormingPausing (table 11): simulated seconds the engine rests after each brainstorm."""
+    max_size: int = 8
+    """MacroActionMaxSize (table 11) for brainstormed macro-actions."""
+
+
+@dataclass(frozen=True)
+class TutorSection:
+    """The feedback the Understanding Engine turns into Reward nodes."""
+
+    kind: str = "scripted"
+    """``scripted`` (seeded, deterministic), ``human`` (local socket) or ``none``."""
+    reward: float = 1.0
+    """Tutor reward (experiment 4: 10)."""
+    penalty: float = -1.0
+    """Tutor penalty (experiment 4: -10)."""
+    task: str = "right_hand_above_head"
+    """What the scripted tutor rewards."""
+    probability: float = 1.0
+    """Chance that the scripted tutor reacts when it checks and the task is met: 1 = every time (a
+    consistent supervisor, experiments before 11); experiment 11 sets 0.5, the thesis's "sometimes"."""
+    penalize_otherwise: bool = False
+    """Scripted tutor also gives the penalty when the task is not met."""
+    interval_seconds: float = 1.0
+    """How often the scripted tutor looks at the body."""
+
+
+@dataclass(frozen=True)
+class DecisionSection:
+    enabled: bool = True
+    interval_seconds: float = 1.0
+    """Simulation time between Decision Engine cycles."""
+    cost_of_doing_nothing: float = -1.0
+    """A path is followed only if its value beats this."""
+    cost_per_step: float = 0.0
+    """Discount per relationship of a path (experiment 3)."""
+    max_hops: int = 10
+    """Longest path searched from a similar state to a reward (experiment 4: 50, experiment 9: 10)."""
+    similarity_threshold: float = 0.01
+    """Per-perception |difference| under which two readings count as similar (experiment 11: 0.1)."""
+    max_perception_name_count: int = 0
+    """A similar past state must share at least this many perception names (experiment 4: 5)."""
+    cluster_window_seconds: float = 2.0
+    """Similar readings within this time window form one cluster; the most populated wins."""
+    state_perceptions: int = 100
+    """DecisionEngineStateNodes (table 11): newest perceptions that make a State."""
+    max_similar_states: int = 50
+    max_paths: int = 200
+    """Bound on candidate paths considered per cycle."""
+    differ_too_much: float = 0.5
+    """Max |difference| of a perception between expected and actual state before the plan is dropped."""
+    explore_when_undecided: bool = False
+    """Experiment 2: when no path is followed, brainstorm (or babble if nothing to brainstorm)."""
+    explore_after_policy: bool = False
+    """Experiment 4: after following a path to a reward, brainstorm or babble from there."""
+    perceive_when_undecided: bool = False
+    """Experiment 8: when no path is followed, babble ``in`` (perceive more) first."""
+
+
+@dataclass(frozen=True)
+class EnginesSection:
+    """Registered engines beyond the four built-in ones (the thesis's "Engine X")."""
+
+    extra: tuple[str, ...] = ()
+    """Names from the engine registry (e.g. ``curiosity``); each runs on its own timer after the
+    built-in engines, in this order. An engine module registers itself with ``ENGINES.register``."""
+    interval_seconds: float = 1.0
+    """Simulation time between two ticks of each extra engine."""
+    curiosity_reward: float = 0.1
+    """The ``curiosity`` engine's intrinsic reward per perception name perceived for the first time."""
+
+
+@dataclass(frozen=True)
+class GraphSection:
+    sequence_rel: str = "SEQUENCE"
+    """Type of the chronological State/Reward chain (experiment 6: ``SpecificSEQUENCE``)."""
+    created_rel: bool = False
+    """Experiment 6: ``(Action)-[:CREATED]->(Perception)``."""
+    generic_sequence: bool = False
+    """Experiment 6: ``GenericSEQUENCE`` through Action, State and Reward nodes in time order."""
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """A fully resolved run config."""
+
+    experiment: str = "baseline"
+    """Name of the experiment file this config was resolved from (its stem, e.g. ``experiment-08``)."""
+    description: str = ""
+    """One-line summary of what the experiment changes (not inherited from the parent)."""
+    run: RunSection = field(default_factory=RunSection)
+    body: BodySection = field(default_factory=BodySection)
+    micro_actions: MicroActionsSection = field(default_factory=MicroActionsSection)
+    pain: PainSection = field(default_factory=PainSection)
+    perception: PerceptionSection = field(default_factory=PerceptionSection)
+    babbling: BabblingSection = field(default_factory=BabblingSection)
+    brainstorm: BrainstormSection = field(default_factory=BrainstormSection)
+    tutor: TutorSection = field(default_factory=TutorSection)
+    decision: DecisionSection = field(default_factory=DecisionSection)
+    graph: GraphSection = field(default_factory=GraphSection)
+    engines: EnginesSection = field(default_factory=EnginesSection)
+    thesis_result: str = ""
+    """What the thesis reported for this experiment (not inherited from the parent); the report
+    prints it next to what a run shows."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-able form (tuples become lists), as written into the run header."""
+        return _plain(dataclasses.asdict(self))
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], *, where: str = "run header") -> RunConfig:
+        """The inverse of :meth:`to_dict`, strictly typed (see ``mhbp.experiments.config_from_dict``)."""
+        from mhbp.config.experiments import config_from_dict
+
+        return config_from_dict(data, where=where)
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value

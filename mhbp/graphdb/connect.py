@@ -1,0 +1,101 @@
+"""How mHBP reaches Neo4j: settings from the environment or the local server, and a driver.
+
+``NEO4J_URI`` / ``NEO4J_USERNAME`` / ``NEO4J_PASSWORD`` / ``NEO4J_DATABASE`` select any Neo4j 5
+server (``neo4j+s://`` for Aura or a cluster). Without ``NEO4J_URI`` the local server managed by
+``mhbp db`` is used (see ``mhbp.neo4j_server``).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import neo4j
+
+from mhbp.errors import ConfigError, Neo4jUnavailableError
+
+BOLT_SCHEMES = ("bolt", "bolt+s", "bolt+ssc", "neo4j", "neo4j+s", "neo4j+ssc")
+
+
+@dataclass(frozen=True)
+class Neo4jSettings:
+    uri: str
+    username: str
+    password: str
+    database: str = "neo4j"
+
+    def __repr__(self) -> str:  # never show the password
+        return f"Neo4jSettings(uri={self.uri!r}, username={self.username!r}, database={self.database!r})"
+
+
+def settings_from_env() -> Neo4jSettings | None:
+    """Settings from ``NEO4J_*`` variables, or None when ``NEO4J_URI`` is not set."""
+    uri = os.environ.get("NEO4J_URI")
+    if not uri:
+        return None
+    return Neo4jSettings(
+        uri=uri,
+        username=os.environ.get("NEO4J_USERNAME", "neo4j"),
+        password=os.environ.get("NEO4J_PASSWORD", ""),
+        database=os.environ.get("NEO4J_DATABASE", "neo4j"),
+    )
+
+
+def resolve_settings(start_local: bool = True) -> Neo4jSettings:
+    """Environment settings if given, else the local server's (started when ``start_local``)."""
+    env = settings_from_env()
+    if env is not None:
+        return env
+    from mhbp.graphdb import server as neo4j_server
+
+    return neo4j_server.local_settings(start=start_local)
+
+
+def open_driver(settings: Neo4jSettings) -> neo4j.Driver:
+    """A connected driver; a bad URI, an unreachable server, wrong credentials or a missing database
+    is a clear error."""
+    scheme = settings.uri.split("://", 1)[0] if "://" in settings.uri else ""
+    if scheme not in BOLT_SCHEMES:
+        raise ConfigError(
+            f"NEO4J_URI {settings.uri!r} is not a Bolt address (scheme must be one of {', '.join(BOLT_SCHEMES)})",
+            hint="e.g. NEO4J_URI=bolt://127.0.0.1:7687, or neo4j+s://… for Aura",
+        )
+    try:
+        driver = neo4j.GraphDatabase.driver(settings.uri, auth=(settings.username, settings.password))
+    except (neo4j.exceptions.ConfigurationError, ValueError) as exc:
+        raise ConfigError(f"NEO4J_URI {settings.uri!r} is not usable: {' '.join(str(exc).split())}") from None
+    try:
+        driver.verify_connectivity()
+        from mhbp.cypher import load
+
+        driver.execute_query(load("db_ping"), database_=settings.database)
+    except neo4j.exceptions.AuthError:
+        driver.close()
+        raise Neo4jUnavailableError(
+            f"Neo4j at {settings.uri} refused the credentials of user '{settings.username}'",
+            hint="check NEO4J_USERNAME / NEO4J_PASSWORD, or unset NEO4J_URI to use the local server",
+        ) from None
+    except neo4j.exceptions.ClientError as exc:  # after AuthError, which is a ClientError
+        driver.close()
+        if exc.code != "Neo.ClientError.Database.DatabaseNotFound":
+            raise
+        raise Neo4jUnavailableError(
+            f"Neo4j at {settings.uri} has no database {settings.database!r}",
+            hint="set NEO4J_DATABASE to an existing database, or unset it for 'neo4j'",
+        ) from None
+    except (neo4j.exceptions.ServiceUnavailable, neo4j.exceptions.DriverError, OSError, ValueError) as exc:
+        driver.close()
+        raise Neo4jUnavailableError(
+            f"no Neo4j answers at {settings.uri}: {' '.join(str(exc).split())}",  # the driver's text spans lines
+            hint="start the local server with 'mhbp db start' or point NEO4J_URI at a running one",
+        ) from None
+    return driver
+
+
+def driver_or_open(driver: neo4j.Driver | None, database: str | None) -> tuple[neo4j.Driver, str, bool]:
+    """``(driver, database, opened)``: the caller's driver, or one opened from
+    :func:`resolve_settings` (``opened`` is then True and the caller closes it)."""
+    if driver is not None:
+        return driver, database or "neo4j", False
+    settings = resolve_settings()
+    return open_driver(settings), database or settings.database, True

@@ -1,0 +1,134 @@
+"""The shipped logs ``data/logs/<experiment>.mcap``: which runs they are, and re-recording them.
+
+Every shipped log is the experiment's config with the scripted tutor, seed :data:`SEED` and the
+simulated length in :data:`SHIPPED` (``run.sim_seconds`` overridden). The lengths are a trade-off:
+long enough for the experiment's effect to show in the Decision Engine's log (similar states,
+paths, decisions), short enough that the logs stay small and that replaying all of them — which
+the reproducibility tests do — takes well under two minutes on a 2-core machine (the Decision
+Engine's path queries grow with the graph, so later, more capable experiments get fewer seconds).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+from mhbp.errors import ConfigError, did_you_mean
+
+SEED = 1
+"""The seed of every shipped log."""
+
+SHIPPED: dict[str, float] = {
+    # no Decision Engine result of its own in the thesis: a short run shows every engine acting
+    "baseline": 10.0,
+    # experiments 1-4, 6 and 7: the thesis's Decision Engine cannot decide (no similar states);
+    # 15 s is 15 Decision cycles with babbling, brainstorming, tutor rewards (and pain from 7)
+    "experiment-01": 15.0,
+    "experiment-02": 15.0,
+    "experiment-03": 15.0,
+    "experiment-04": 15.0,
+    # more perception: similar states start to appear only after about 12 s
+    "experiment-05": 20.0,
+    "experiment-06": 15.0,
+    "experiment-07": 15.0,
+    # 8-11: similar states, paths and their values, decisions (or not) need the longer memory
+    "experiment-08": 25.0,
+    "experiment-09": 25.0,
+    "experiment-10": 25.0,
+    "experiment-11": 25.0,
+}
+"""Experiment → simulated seconds of its shipped log."""
+
+
+def shipped_path(name: str, out_dir: Path | None = None) -> Path:
+    from mhbp.paths import LOGS_DIR
+
+    return (out_dir if out_dir is not None else LOGS_DIR) / f"{name}.mcap"
+
+
+def golden_path(name: str, out_dir: Path | None = None) -> Path:
+    """``data/golden/<experiment>.json``: the expected dump paired with a shipped log."""
+    from mhbp.paths import DATA_DIR
+
+    return (out_dir if out_dir is not None else DATA_DIR / "golden") / f"{name}.json"
+
+
+def golden_record(driver: Any, database: str, run_id: str, log: Path) -> dict[str, Any]:
+    """What a shipped log must project to: its bytes' hash, event count, graph fingerprint and counts."""
+    import hashlib
+
+    from projections.fingerprint import graph_fingerprint, graph_stats
+    from recorders.reader import open_log
+
+    labels, types = graph_stats(driver, database, run_id)
+    return {
+        "log": log.name,
+        "log_sha256": hashlib.sha256(log.read_bytes()).hexdigest(),
+        "events": open_log(log).status().count,
+        "graph_fingerprint": graph_fingerprint(driver, database, run_id),
+        "nodes": dict(sorted(labels.items())),
+        "relationships": dict(sorted(types.items())),
+    }
+
+
+def write_golden(record: dict[str, Any], path: Path) -> None:
+    """Write a golden record as stable, sorted JSON (temp file, then rename)."""
+    import json
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(record, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+    tmp.replace(path)
+
+
+def select(only: list[str] | None) -> list[str]:
+    """The shipped experiments to record, in table order; an unknown name is a ConfigError."""
+    if not only:
+        return list(SHIPPED)
+    for name in only:
+        if name not in SHIPPED:
+            raise ConfigError(
+                f"--only {name!r} is not a shipped experiment{did_you_mean(name, list(SHIPPED))}",
+                hint="one of " + ", ".join(SHIPPED),
+            )
+    return [name for name in SHIPPED if name in only]
+
+
+def ship(
+    *,
+    only: list[str] | None = None,
+    out_dir: Path | None = None,
+    driver: Any = None,
+    database: str | None = None,
+    echo: Callable[[str], None] | None = None,
+) -> Iterator[str]:
+    """Record the selected shipped logs; yields one line per log. The live graph of each
+    recording is dropped afterwards (the shipped logs are the record, not the shared database)."""
+    from mhbp.run.record import record, resolve_config
+    from projections.fingerprint import graph_drop
+
+    names = select(only)
+    if out_dir is not None and not Path(out_dir).is_dir():
+        raise ConfigError(f"--out-dir {out_dir} is not a folder", hint="create it first")
+    from mhbp.graphdb.connect import driver_or_open
+
+    driver, database, own = driver_or_open(driver, database)
+    try:
+        for name in names:
+            if echo is not None:
+                echo(f"recording {name} ({SHIPPED[name]:g} s simulated, seed {SEED}) …")
+            config = resolve_config(name, sim_seconds=SHIPPED[name], tutor="scripted")
+            out = shipped_path(name, out_dir)
+            result = record(config, SEED, out=out, driver=driver, database=database, handle_sigint=False)
+            golden = golden_record(driver, database, result.header.run_id, out)
+            write_golden(golden, golden_path(name, out_dir))
+            graph_drop(driver, database, result.header.run_id)
+            s = result.stats
+            yield (
+                f"{name:14s} {out}  {out.stat().st_size / 1024:7.1f} KiB  {s.events} events  "
+                f"{s.cycles} cycles ({s.decisions_taken} decided)  {result.wall_seconds:.1f} s wall"
+            )
+    finally:
+        if own:
+            driver.close()

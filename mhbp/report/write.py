@@ -1,0 +1,161 @@
+"""``mhbp report``: the experiments side by side, from their Parquet tables.
+
+For each run (an ``.mcap`` log, projected into tables first, or a folder the table projector
+wrote) it computes the figures of issue 7 — cycles; decided / brainstormed / babbled / perceived /
+nothing; similar states found; best path values; rewards and pain — and writes into the output
+folder ``report.md`` (the table, then per experiment what the thesis reported next to what the
+run shows), ``report.csv`` (the same figures, one row per run) and four PNG plots.
+
+Everything is loaded and computed before the first file is written, so bad input leaves no
+partial report.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+import tempfile
+from collections import Counter
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from mhbp.report import plots
+from mhbp.report.figures import OUTCOMES, RunFigures, RunTables, compute, describe
+from mhbp.report.load import load_runs
+from mhbp.errors import MhbpError
+from mhbp.paths import LOGS_DIR, REPO_ROOT
+
+DEFAULT_OUT = Path("out/report")
+
+
+@dataclass(frozen=True)
+class Report:
+    """What ``write_report`` wrote."""
+
+    out_dir: Path
+    markdown: Path
+    csv: Path
+    plots: list[Path]
+    figures: list[RunFigures]
+    runs: list[RunTables] = field(default_factory=list)
+    """The runs reported on, in report order (``log_status`` says when a log was truncated)."""
+
+
+def default_logs() -> list[Path]:
+    """The shipped logs, ``data/logs/experiment-*.mcap``, by name."""
+    return sorted(LOGS_DIR.glob("experiment-*.mcap"))
+
+
+def _labels(figs: Sequence[RunFigures]) -> list[str]:
+    """Experiment names, with the run id added where one experiment appears more than once."""
+    seen = Counter(f.experiment for f in figs)
+    return [f.experiment if seen[f.experiment] == 1 else f"{f.experiment} ({f.run_id})" for f in figs]
+
+
+def _cell(value: object) -> str:
+    if value is None:
+        return "–"
+    if isinstance(value, float):
+        return f"{value:.2f}"
+    return str(value)
+
+
+def render_csv(figs: Sequence[RunFigures]) -> str:
+    """``report.csv``: one row per run, empty cells where a figure does not exist."""
+    rows = [f.row() for f in figs]
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: "" if v is None else v for k, v in row.items()})
+    return buf.getvalue()
+
+
+def render_markdown(runs: Sequence[RunTables], figs: Sequence[RunFigures], labels: Sequence[str]) -> str:
+    """``report.md``: the figures table, thesis vs this run per experiment, then the plots."""
+    head = ["experiment", "cycles", *OUTCOMES, "similar mean", "similar max", "best max", "best mean",
+            "rewards", "reward sum", "pain felt", "pain recorded"]
+    lines = [
+        "# mHBP experiments side by side",
+        "",
+        "Counts of Decision Engine outcomes per run; *similar* = similar past states found per cycle; "
+        "*best* = the best candidate path value of a cycle (cycles with no candidate left out); "
+        "*rewards* = tutor and painless-move feedback (penalties from the tutor included, pain not); "
+        "*pain felt* = micro-actions clipped at a joint limit, *recorded* = those that became a penalty.",
+        "",
+        "| " + " | ".join(head) + " |",
+        "|" + "|".join("---" if i == 0 else "---:" for i in range(len(head))) + "|",
+    ]
+    for label, f in zip(labels, figs):
+        cells = [label, f.cycles, *(f.outcomes.get(o, 0) for o in OUTCOMES), f.similar_mean, f.similar_max,
+                 f.best_max, f.best_mean, f.rewards_count, f.rewards_sum, f.pain_felt, f.pain_recorded]
+        lines.append("| " + " | ".join(_cell(c) for c in cells) + " |")
+    lines += ["", "## Thesis versus this run", ""]
+    for label, f, run in zip(labels, figs, runs):
+        lines += [
+            f"### {label}",
+            "",
+            f"- **Thesis:** {f.thesis_result or '(no thesis result in this run’s config)'}",
+            f"- **This run:** {describe(f)}",
+            f"- run `{f.run_id}`, seed {f.seed}, from `{run.source}`"
+            + (f" — **the log is {run.log_status}**" if run.log_status else ""),
+            "",
+        ]
+    lines += ["## Plots", ""]
+    for name in plots.PLOTS:
+        lines += [f"![{name[:-4].replace('_', ' ')}]({name})", ""]
+    return "\n".join(lines)
+
+
+def _shown(path: Path) -> str:
+    try:
+        return str(path.resolve().relative_to(REPO_ROOT))
+    except ValueError:
+        return str(path)
+
+
+def write_report(inputs: Sequence[Path], out_dir: Path = DEFAULT_OUT, *, work_dir: Path | None = None) -> Report:
+    """Load every run, compute the figures, then write the report into ``out_dir``."""
+    if not inputs:
+        raise MhbpError(
+            f"no logs to report on: none given and no {_shown(LOGS_DIR)}/experiment-*.mcap",
+            hint="record one with `mhbp record experiment-01`, or pass LOGS",
+        )
+    existing = next(p for p in (out_dir, *out_dir.parents) if p.exists())
+    if not existing.is_dir():  # checked first: the plots take a while
+        raise MhbpError(f"-o {out_dir}: {existing} is a file, not a folder", hint="give a folder for the report")
+    runs: list[RunTables] = []
+    with tempfile.TemporaryDirectory(prefix="mhbp-report-", dir=work_dir) as scratch:
+        for i, path in enumerate(inputs):
+            for run in load_runs(Path(path), Path(scratch) / f"{i:03d}"):
+                run.source = _shown(Path(path))
+                runs.append(run)
+    runs.sort(key=lambda r: (r.experiment, r.run_id))
+    figs = [compute(run) for run in runs]
+    labels = _labels(figs)
+    markdown = render_markdown(runs, figs, labels)
+    table = render_csv(figs)
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=".report-", dir=out_dir))
+    try:
+        (staging / "report.md").write_text(markdown, encoding="utf-8")
+        (staging / "report.csv").write_text(table, encoding="utf-8")
+        plots.write_all(runs, figs, labels, staging)
+        names = ["report.md", "report.csv", *plots.PLOTS]
+        for name in names:
+            os.replace(staging / name, out_dir / name)
+    finally:
+        for leftover in staging.iterdir():
+            leftover.unlink()
+        staging.rmdir()
+    return Report(
+        out_dir=out_dir,
+        markdown=out_dir / "report.md",
+        csv=out_dir / "report.csv",
+        plots=[out_dir / name for name in plots.PLOTS],
+        figures=figs,
+        runs=runs,
+    )

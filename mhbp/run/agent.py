@@ -1,0 +1,456 @@
+"""The agent loop: one deterministic schedule on simulation time for every engine.
+
+Each loop step happens at one simulation instant ``now`` and always moves time forward:
+
+1. external (tutor) input received since the previous step is applied (deterministic point);
+2. due timers fire, in a fixed order: joint states, scripted tutor, babbling, brainstorm,
+   Decision Engine (the baseline's babbling and brainstorm timers are not coordinated with the
+   Decision Engine, as in the thesis);
+3. the controller executes one micro-action of the current macro-action (taking
+   ``run.micro_action_seconds``), or, with nothing queued, the simulation advances to the next
+   timer.
+
+Every event goes to the log writer and then to the live graph projector; the projector is
+flushed before any engine reads the graph (Decision cycle, drift check, brainstorm pick), so the
+graph an engine sees after event *k* is the offline projection of the first *k* events.
+
+Macro-actions wait in two queues, the Decision Engine's (a plan's first step, fallbacks) and
+the timers' (baseline babbling and brainstorm); when both hold work the controller takes from
+them in turn, one macro-action each, so neither starves the other. The steps of a plan run back
+to back: after each one the projector is flushed and ``drifted(expected)`` asked; on drift the
+rest of the plan is dropped and the next cycle runs at the next Decision tick. A tick is skipped
+while a plan runs or while the previous cycle's fallback macro-actions have not started yet. A timer does not add to its queue while ``MAX_PENDING``
+macro-actions already wait there (it skips that tick), so the backlog stays bounded.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Protocol
+
+from mhbp.run.stats import AgentStats
+from mhbp.config.model import RunConfig
+from mhbp.seeding import named_stream
+from mhbp.engines.base import EngineContext, create_engine
+from mhbp.graphdb.read import GraphReader
+from mhbp.ids import IdCounter
+from mhbp.run.tutor import InputSource, TutorRejected, TutorReward
+from recorders.events import (
+    DecisionMade,
+    Event,
+    FeedbackGiven,
+    InputRejected,
+    MacroActionCreated,
+    MicroActionExecuted,
+    MicroCall,
+    RunEnded,
+    RunStarted,
+)
+
+if TYPE_CHECKING:
+    from mhbp.body.controller import Controller
+
+__all__ = ["MAX_PENDING", "Agent", "AgentStats", "EventSink", "LiveProjector"]
+
+MAX_PENDING = 3
+"""Timer-made macro-actions that may wait for the controller before a timer skips its tick."""
+NS = 1_000_000_000
+
+
+class EventSink(Protocol):
+    def write(self, event: Event) -> int: ...
+
+
+class LiveProjector(Protocol):
+    def process_event(self, index: int, event: Event) -> None: ...
+    def flush(self) -> None: ...
+
+
+@dataclass
+class _Job:
+    """A macro-action waiting for (or under) execution."""
+
+    action_id: int
+    calls: tuple[MicroCall, ...]
+    engine: str
+    next_index: int = 0
+    plan: deque | None = None
+    """For a plan step: the steps still to come after this one."""
+    expected: dict[str, float] | None = None
+    then_cycle: bool = False
+    """Run a Decision cycle as soon as this job ends (per-cycle perception, experiment 5)."""
+
+
+class Agent:
+    """Runs engines and the controller on one simulation-time schedule (see the module doc)."""
+
+    def __init__(
+        self,
+        *,
+        config: RunConfig,
+        seed: int,
+        header: RunStarted,
+        controller: Controller,
+        writer: EventSink,
+        projector: LiveProjector,
+        graph: GraphReader,
+        ids: IdCounter | None = None,
+        inputs: InputSource | None = None,
+        stop: Callable[[], bool] | None = None,
+        pace: Callable[[int], None] | None = None,
+        on_step: Callable[[AgentStats], None] | None = None,
+    ) -> None:
+        self.config = config
+        self.controller = controller
+        self.writer = writer
+        self.projector = projector
+        self.graph = graph
+        self.ids = ids if ids is not None else IdCounter()
+        self.inputs = inputs
+        self.stop = stop or (lambda: False)
+        self.pace = pace
+        self.on_step = on_step
+        self.stats = AgentStats()
+        self._advance_log = getattr(writer, "advance", None)
+        self._exec_rng = named_stream(seed, "controller")
+
+        def ctx(name: str) -> EngineContext:
+            return EngineContext(config=config, rng=named_stream(seed, name), graph=graph, body=controller, ids=self.ids)
+
+        self.babbling: Any = create_engine("babbling", ctx("babbling"))
+        self.brainstorm: Any = create_engine("brainstorm", ctx("brainstorm"))
+        from mhbp.engines.understanding import UnderstandingEngine
+
+        self.understanding = UnderstandingEngine(ctx("understanding"), tutor_rng=named_stream(seed, "tutor"))
+        self.decision: Any = create_engine("decision", ctx("decision")) if config.decision.enabled else None
+        self.extra: list[tuple[str, Any]] = [(name, _timed_engine(name, ctx(name))) for name in config.engines.extra]
+
+        self._urgent: deque[_Job] = deque()
+        self._timed: deque[_Job] = deque()
+        self._current: _Job | None = None
+        self._took_urgent = False
+        self._started_since_state: list[int] = []
+        self._plan_active = False
+        self._cycle_waiting = False
+        self._babble_interval = config.babbling.interval_seconds
+        self._setup_timers()
+        self._emit_indexed(0, header)
+
+    # ------------------------------------------------------------------ timers
+    def _setup_timers(self) -> None:
+        c = self.config
+        self._due: dict[str, int] = {}
+        if c.run.joint_state_hz > 0:
+            self._due["joints"] = 0
+        if c.tutor.kind == "scripted" and c.tutor.interval_seconds > 0:
+            self._due["tutor"] = _ns(c.tutor.interval_seconds)
+        if c.babbling.enabled and c.babbling.interval_seconds > 0:
+            self._due["babbling"] = _ns(c.babbling.interval_seconds)
+        if c.brainstorm.enabled and c.brainstorm.interval_seconds > 0:
+            self._due["brainstorm"] = _ns(c.brainstorm.interval_seconds)
+        if self.decision is not None and c.decision.interval_seconds > 0:
+            self._due["decision"] = _ns(c.decision.interval_seconds)
+        for name in c.engines.extra:
+            self._due[f"extra:{name}"] = _ns(c.engines.interval_seconds)
+
+    # ------------------------------------------------------------------ main loop
+    def run(self, sim_seconds: float | None = None) -> AgentStats:
+        """Run until ``sim_seconds`` (default ``run.sim_seconds``) or ``stop()``; returns the stats.
+
+        The caller closes the log with ``RunEnded`` (see :meth:`ended_event`)."""
+        end_ns = _ns(self.config.run.sim_seconds if sim_seconds is None else sim_seconds)
+        step_ns = max(1, _ns(self.config.run.timestep))
+        reason = "completed"
+        while True:
+            now = self.controller.time_ns
+            if now >= end_ns:
+                break
+            if self.stop():
+                reason = "interrupted"
+                break
+            if self.pace is not None:
+                self.pace(now)
+            self._apply_inputs(now)
+            self._fire_timers(now)
+            if not self._execute_one():
+                target = min([end_ns, *self._due.values()])
+                self.controller.advance(max(target - now, step_ns) / NS)
+                if self._advance_log is not None:
+                    self._advance_log(self.controller.time_ns)
+            self.stats.sim_ns = self.controller.time_ns
+            if self.on_step is not None:
+                self.on_step(self.stats)
+        self._drain_inputs()
+        self.projector.flush()
+        self.stats.ended = reason
+        return self.stats
+
+    def ended_event(self) -> RunEnded:
+        return RunEnded(t_ns=self.controller.time_ns, reason=self.stats.ended or "completed")
+
+    # ------------------------------------------------------------------ events
+    def _emit(self, event: Event) -> int:
+        index = self.writer.write(event)
+        self._emit_indexed(index, event)
+        return index
+
+    def _emit_indexed(self, index: int, event: Event) -> None:
+        self.projector.process_event(index, event)
+        s = self.stats
+        s.events += 1
+        if isinstance(event, MacroActionCreated):
+            s.actions_by_engine[event.engine] += 1
+        elif isinstance(event, FeedbackGiven):
+            s.feedback_by_source[event.source] += 1
+            s.reward_sum += event.value
+        elif isinstance(event, MicroActionExecuted):
+            s.micro_actions += 1
+            s.pain += int(event.pain)
+        elif isinstance(event, DecisionMade):
+            s.cycles += 1
+            s.outcomes[event.outcome] += 1
+        elif isinstance(event, InputRejected):
+            s.rejected_inputs += 1
+
+    def _emit_all(self, events: list[Event]) -> None:
+        for event in events:
+            self._emit(event)
+
+    # ------------------------------------------------------------------ inputs
+    def _drain_inputs(self) -> None:
+        """At the end of the run: stop accepting input, then apply what is still queued, so a
+        message that was acknowledged is in the log (at the final simulation time)."""
+        close = getattr(self.inputs, "close", None)
+        if close is not None:
+            close()
+        self._apply_inputs(self.controller.time_ns)
+
+    def _apply_inputs(self, now: int) -> None:
+        if self.inputs is None:
+            return
+        for item in self.inputs.poll(now):
+            if isinstance(item, TutorReward):
+                self._emit(self.understanding.from_tutor(now, item.value, item.note))
+            elif isinstance(item, TutorRejected):
+                self._emit(InputRejected(t_ns=now, reason=item.reason, size=item.size))
+
+    # ------------------------------------------------------------------ timers firing
+    def _fire_timers(self, now: int) -> None:
+        for name in ("joints", "tutor", "babbling", "brainstorm", "decision"):
+            due = self._due.get(name)
+            if due is None or due > now:
+                continue
+            getattr(self, f"_tick_{name}")(now)
+        for name, engine in self.extra:
+            if self._due[f"extra:{name}"] <= now:
+                self._tick_extra(name, engine, now)
+
+    def _tick_extra(self, name: str, engine: Any, now: int) -> None:
+        """An extra engine's tick: it may read the graph (flushed first); a macro-action it makes
+        waits in the timers' queue, any other event (e.g. an intrinsic reward) is logged at once."""
+        key = f"extra:{name}"
+        self._due[key] = _next_after(self._due[key], _ns(self.config.engines.interval_seconds), now)
+        if len(self._timed) >= MAX_PENDING:
+            self.stats.skipped_ticks[name] += 1
+            return
+        self.projector.flush()
+        self._queue_action(list(engine.tick(now)), urgent=False)
+
+    def _tick_joints(self, now: int) -> None:
+        self._emit(self.controller.joint_states())
+        self._due["joints"] = _next_after(self._due["joints"], _ns(1.0 / self.config.run.joint_state_hz), now)
+
+    def _tick_tutor(self, now: int) -> None:
+        self._emit_all(self.understanding.scripted_check(now))
+        self._due["tutor"] = _next_after(self._due["tutor"], _ns(self.config.tutor.interval_seconds), now)
+
+    def _tick_babbling(self, now: int) -> None:
+        if len(self._timed) >= MAX_PENDING:
+            self.stats.skipped_ticks["babbling"] += 1
+        elif self._queue_action(self.babbling.babble(now), urgent=False):
+            self._babble_interval *= 1.0 + self.config.babbling.decrease_rate
+        self._due["babbling"] = now + _ns(self._babble_interval)
+
+    def _tick_brainstorm(self, now: int) -> None:
+        b = self.config.brainstorm
+        if len(self._timed) >= MAX_PENDING:
+            self.stats.skipped_ticks["brainstorm"] += 1
+            self._due["brainstorm"] = now + _ns(b.interval_seconds)
+            return
+        self.projector.flush()
+        made = self._queue_action(self.brainstorm.brainstorm(now), urgent=False)
+        self._due["brainstorm"] = now + _ns(b.interval_seconds + (b.pausing if made else 0.0))
+
+    def _tick_decision(self, now: int) -> None:
+        self._due["decision"] = _next_after(self._due["decision"], _ns(self.config.decision.interval_seconds), now)
+        if self._plan_active or self._cycle_waiting or self._urgent:
+            # a plan runs, or the previous cycle's fallback has not started yet: skip this tick
+            self.stats.skipped_ticks["decision"] += 1
+            return
+        per_cycle = self.config.perception.per_cycle
+        if per_cycle > 0:
+            job = self._job_of(self.babbling.babble(now, direction="in", size=per_cycle))
+            if job is not None:
+                job.then_cycle = True
+                self._cycle_waiting = True
+                self._urgent.appendleft(job)
+                return
+        self._cycle(now)
+
+    # ------------------------------------------------------------------ decision
+    def _cycle(self, now: int) -> None:
+        assert self.decision is not None
+        self._cycle_waiting = False
+        self.projector.flush()
+        started = tuple(self._started_since_state)
+        self._started_since_state.clear()
+        result = self.decision.cycle(now, self.stats.cycles + 1, started)
+        self._emit_all(result.events)
+        undecided = result.outcome != "decide" or not result.plan
+        if not undecided:
+            steps = deque(result.plan)
+            self._plan_active = True
+            self._urgent.append(self._plan_job(steps))
+            return
+        self._fallback(now, result.outcome)
+
+    def _fallback(self, now: int, outcome: str) -> None:
+        """Act on an undecided cycle's outcome: ``perceive`` (an ``in`` babble, then exploration
+        when ``explore_when_undecided``), ``brainstorm`` (or babble when it makes nothing),
+        ``babble``; ``nothing`` does nothing."""
+        if outcome == "perceive":
+            self._fallback_babble(now, "in")
+            if self.config.decision.explore_when_undecided:
+                self._explore(now)
+        elif outcome == "brainstorm":
+            self._explore(now)
+        elif outcome == "babble":
+            self._fallback_babble(now, self._explore_direction())
+
+    def _fallback_babble(self, now: int, direction: str | None) -> bool:
+        """A babble the Decision Engine asked for (none when babbling is disabled)."""
+        if not self.config.babbling.enabled:
+            return False
+        return self._queue_action(self.babbling.babble(now, direction=direction), urgent=True)
+
+    def _plan_job(self, steps: deque) -> _Job:
+        step = steps.popleft()
+        return _Job(step.action_id, tuple(step.calls), "decision", plan=steps, expected=dict(step.expected))
+
+    def _explore(self, now: int) -> None:
+        """Brainstorm if memory holds two macro-actions, else babble — both ``out`` in the in/out mode
+        (perceiving is the ``in`` babble's job there);
+        a disabled engine (``brainstorm.enabled`` / ``babbling.enabled`` false) is not asked."""
+        made = False
+        if self.config.brainstorm.enabled:
+            self.projector.flush()
+            made = self._queue_action(self.brainstorm.brainstorm(now, direction=self._explore_direction()), urgent=True)
+        if not made:
+            self._fallback_babble(now, self._explore_direction())
+
+    def _explore_direction(self) -> str | None:
+        return "out" if self.config.babbling.mode == "in_out" else None
+
+    def _job_done(self, job: _Job, now: int) -> None:
+        if job.plan is not None:
+            self.stats.plan_steps_done += 1
+            self.projector.flush()
+            if self.decision.drifted(job.expected or {}):
+                self.stats.drifts += 1
+                self._plan_active = False
+                return
+            if job.plan:
+                self._start(self._plan_job(job.plan))  # the plan's steps run back to back
+                return
+            self._plan_active = False
+            after = getattr(self.decision, "after_plan", None)
+            if after is not None:
+                self._fallback(now, after() or "nothing")
+            elif self.config.decision.explore_after_policy:
+                self._explore(now)
+        if job.then_cycle:
+            self._cycle(self.controller.time_ns)
+
+    # ------------------------------------------------------------------ execution
+    def _queue_action(self, events: list[Event], *, urgent: bool) -> bool:
+        job = self._job_of(events)
+        if job is None:
+            return False
+        (self._urgent if urgent else self._timed).append(job)
+        return True
+
+    def _job_of(self, events: list[Event]) -> _Job | None:
+        """Log an engine's events; the macro-action among them becomes a job."""
+        job = None
+        for event in events:
+            self._emit(event)
+            if isinstance(event, MacroActionCreated):
+                job = _Job(event.action_id, event.calls, event.engine)
+        return job
+
+    def _execute_one(self) -> bool:
+        """Execute the next enabled micro-action; False when nothing is queued."""
+        while True:
+            job = self._current
+            if job is None:
+                if self._urgent and (not self._timed or not self._took_urgent):
+                    job, self._took_urgent = self._urgent.popleft(), True
+                elif self._timed:
+                    job, self._took_urgent = self._timed.popleft(), False
+                else:
+                    return False
+                self._start(job)
+            while job.next_index < len(job.calls) and not job.calls[job.next_index].enabled:
+                job.next_index += 1
+            if job.next_index < len(job.calls):
+                self._run_call(job)
+                job.next_index += 1
+                if job.next_index >= len(job.calls):
+                    self._finish(job)
+                return True
+            self._finish(job)  # nothing left to run: finish without spending time
+
+    def _start(self, job: _Job) -> None:
+        self._current = job
+        self._started_since_state.append(job.action_id)
+
+    def _finish(self, job: _Job) -> None:
+        self._current = None
+        self._job_done(job, self.controller.time_ns)
+
+    def _run_call(self, job: _Job) -> None:
+        call = job.calls[job.next_index]
+        events = self.controller.execute(job.action_id, job.next_index, call, self._exec_rng, self.ids)
+        for event in events:
+            self._emit(event)
+            if isinstance(event, MicroActionExecuted):
+                self._emit_all(self.understanding.on_micro(event))
+
+
+def _ns(seconds: float) -> int:
+    return int(round(seconds * NS))
+
+
+def _next_after(due: int, period: int, now: int) -> int:
+    """The first ``due + k * period`` strictly after ``now`` (missed ticks are skipped, not bunched)."""
+    if period <= 0:
+        return now + 1
+    nxt = due + period
+    if nxt <= now:
+        nxt += ((now - nxt) // period + 1) * period
+    return nxt
+
+
+def _timed_engine(name: str, ctx: EngineContext) -> Any:
+    """Build extra engine ``name``; it must have ``tick(now_ns) -> list[Event]`` to run on a timer."""
+    from mhbp.errors import ConfigError
+
+    engine = create_engine(name, ctx)
+    if not callable(getattr(engine, "tick", None)):
+        raise ConfigError(
+            f"engines.extra: engine '{name}' has no tick(now_ns) method, so the loop cannot run it on a timer",
+            hint="give the engine class a tick(now_ns) -> list[Event] method, or remove it from engines.extra",
+        )
+    return engine
