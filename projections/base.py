@@ -10,7 +10,6 @@ position are skipped.
 from __future__ import annotations
 
 import json
-import re
 from typing import Any, Protocol, runtime_checkable
 
 from recorders.events import (
@@ -24,6 +23,7 @@ from recorders.events import (
 )
 
 from mhbp.errors import LogError, LogVersionError
+from mhbp.ids import KEY_MAX, run_id_problem
 
 
 @runtime_checkable
@@ -74,8 +74,6 @@ PARAMETER_PATHS: dict[str, tuple[str, str]] = {
 }
 """Thesis table 11 parameter name → (config section, field)."""
 
-_RUN_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,199}$")
-
 
 def canonical_json(value: Any) -> str:
     """Sorted keys, no spaces, floats via ``repr``, NaN refused: the same value gives the same text."""
@@ -94,11 +92,9 @@ def check_header(header: RunStarted, where: str) -> None:
         )
     if header.schema_version < 1:
         raise LogVersionError(f"{where}: the log has an invalid schema version {header.schema_version!r}")
-    if not _RUN_ID.match(header.run_id):
-        raise LogError(
-            f"{where}: run id {header.run_id!r} is not usable as a key "
-            "(letters, digits, '.', '_' and '-', at most 200, starting with a letter or digit)"
-        )
+    problem = run_id_problem(header.run_id, KEY_MAX)
+    if problem is not None:
+        raise LogError(f"{where}: run id {header.run_id!r} is not usable as a key: {problem}")
 
 
 def graph_options(config: dict[str, Any], where: str) -> tuple[str, bool, bool]:

@@ -9,14 +9,18 @@ again does nothing.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import dataclasses
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
-from recorders.events import Event
+from recorders.events import Event, RunStarted
 from recorders.reader import LogStatus, open_log
 
+from mhbp.errors import LogError
 from projections.base import Projector, check_header, graph_options
+from projections.graph import GraphProjector
 
 
 @dataclass(frozen=True)
@@ -74,6 +78,43 @@ def project_log(
         for projector in projectors.values():
             projector.flush()
     return ProjectionResult(header.run_id, status, last_index, before, fed)
+
+
+class RenamingProjector:
+    """Feeds a projector under another run key (a replay's scratch graph, a side-by-side copy).
+
+    Only the header carries the run id, so renaming it moves the whole projection; the events
+    themselves are passed on unchanged."""
+
+    def __init__(self, inner: Any, run_id: str) -> None:
+        self.inner = inner
+        self.run_id = run_id
+
+    def process_event(self, index: int, event: Event) -> None:
+        if isinstance(event, RunStarted):
+            event = dataclasses.replace(event, run_id=self.run_id)
+        self.inner.process_event(index, event)
+
+    def flush(self) -> None:
+        self.inner.flush()
+
+
+def project_events_as(driver: Any, database: str, events: Iterable[Event], run_id: str) -> int:
+    """Project ``events`` (a whole log, header first) into the graph under another ``run_id``.
+
+    The graph of ``run_id`` is dropped first; used to compare the live graph with an offline
+    projection side by side. Returns the number of events fed."""
+    inner = GraphProjector(driver, database=database)
+    inner.drop(run_id)
+    projector = RenamingProjector(inner, run_id)
+    count = 0
+    for index, event in enumerate(events):
+        if index == 0 and not isinstance(event, RunStarted):
+            raise LogError(f"event 0 is {event.KIND}, not the run header")
+        projector.process_event(index, event)
+        count += 1
+    projector.flush()
+    return count
 
 
 class _Bar:

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import mujoco
@@ -94,6 +94,8 @@ class Controller:
         self._joint = {j.name: j for j in body.joints}
         self._memory = dict(self.defaults)
         self._renderer: Any = None
+        self.step_observers: list[Callable[[Controller], None]] = []
+        """Called after every physics step with this controller (read-only use: time, ``body.data``)."""
 
         key = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, "default")
         if key >= 0:
@@ -276,8 +278,15 @@ class Controller:
         model, data = self.body.model, self.body.data
         if steps <= 0:
             return
-        mujoco.mj_step(model, data, steps)
-        self._steps += steps
+        if not self.step_observers:
+            mujoco.mj_step(model, data, steps)
+            self._steps += steps
+        else:  # one step at a time, the same integration as one mj_step(..., steps) call
+            for _ in range(steps):
+                mujoco.mj_step(model, data)
+                self._steps += 1
+                for observer in self.step_observers:
+                    observer(self)
         if not np.all(np.isfinite(data.qpos)):
             raise BodyError(f"the simulation of body '{self.body.name}' diverged at t={self.time_ns} ns",
                             hint="lower run.timestep or the actuator gains in the MJCF")

@@ -20,15 +20,18 @@ from __future__ import annotations
 import dataclasses
 import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from mhbp.replay.sink import CheckingSink, Diverged, RenamingProjector, check
-from mhbp.replay.compare import Difference
 from mhbp.errors import LogError, ReplayMismatchError, did_you_mean
-from recorders.events import Event, FeedbackGiven, InputRejected, RunEnded, RunStarted
+from mhbp.replay.compare import Difference
+from mhbp.replay.sink import CheckingSink, Diverged, check
+from mhbp.run.header import derived_run_id, make_header
+from mhbp.run.inputs import LogInputSource
+from mhbp.run.session import Session, graph_memory
+from recorders.events import Event, RunEnded, RunStarted
 from recorders.reader import LogStatus
 
 SCRATCH_PREFIX = "replay-"
@@ -115,21 +118,6 @@ def preflight(header: RunStarted, where: str) -> tuple[Any, Any]:
     return config, body
 
 
-def external_inputs(config: Any, events: list[Event]) -> Any:
-    """The recorded human-tutor input as an input source, or None when the tutor was scripted."""
-    if config.tutor.kind != "human":
-        return None
-    from mhbp.run.tutor import LogInputSource, TutorRejected, TutorReward
-
-    items: list[tuple[int, Any]] = []
-    for event in events:
-        if isinstance(event, FeedbackGiven) and event.source == "tutor":
-            items.append((event.t_ns, TutorReward(value=event.value, note=event.note)))
-        elif isinstance(event, InputRejected):
-            items.append((event.t_ns, TutorRejected(reason=event.reason, size=event.size)))
-    return LogInputSource(items)
-
-
 def replay(
     path: Path,
     *,
@@ -137,10 +125,12 @@ def replay(
     database: str | None = None,
     on_step: Callable[[Any], None] | None = None,
     keep_scratch: bool = False,
+    observers: Iterable[object] = (),
 ) -> ReplayResult:
     """Replay the log at ``path``; see the module docstring. Raises :class:`ReplayMismatchError`
     (before replaying) on a version or body mismatch; a divergence is in the result.
-    ``keep_scratch`` leaves the scratch graph (run key :func:`scratch_run_id`) for the caller to inspect and drop."""
+    ``keep_scratch`` leaves the scratch graph (run key :func:`scratch_run_id`) for the caller to inspect and drop;
+    ``observers`` watch the re-run (see :mod:`mhbp.run.session`; they see the logged header)."""
     from recorders.reader import open_log
 
     path = Path(path)
@@ -170,7 +160,7 @@ def replay(
     wall0 = time.perf_counter()
     try:
         result.compared, result.difference, replayed = _run(
-            config, body, header, logged, ended, driver, database, on_step, keep_scratch
+            config, body, header, logged, ended, driver, database, on_step, keep_scratch, observers
         )
         result.events.extend(replayed)
     finally:
@@ -183,14 +173,12 @@ def replay(
 def _check_header(header: RunStarted, config: Any, body: Any) -> Difference | None:
     """Event 0 rebuilt from its own config, seed and body must equal the logged one; a run id
     of the derived form (``<experiment>-s<seed>-<hash>``) must also be the hash of that config."""
-    from mhbp.run.record import make_header, run_id_for
-
     rebuilt = dataclasses.replace(make_header(config, header.seed, body), run_id=header.run_id)
     try:
         check(0, header, rebuilt)
     except Diverged as exc:
         return exc.difference
-    derived = run_id_for(config, header.seed, body.sha256)
+    derived = derived_run_id(header.experiment, dict(header.config), header.seed, body.sha256)
     if header.run_id != derived and header.run_id.startswith(f"{header.experiment}-s{header.seed}-"):
         return Difference(0, header.KIND, "run_id", header.run_id, derived)
     return None
@@ -199,42 +187,32 @@ def _check_header(header: RunStarted, config: Any, body: Any) -> Difference | No
 def _run(
     config: Any, body: Any, header: RunStarted, logged: list[Event], ended: RunEnded | None,
     driver: Any, database: str, on_step: Callable[[Any], None] | None, keep_scratch: bool = False,
+    observers: Iterable[object] = (),
 ) -> tuple[int, Difference | None, list[Event]]:
     """Run the agent loop against the log; returns (events compared, first difference, replayed events)."""
-    from mhbp.run.agent import Agent
-    from mhbp.body.controller import Controller
-    from mhbp.graphdb.read import GraphReader
-    from mhbp.ids import IdCounter
-    from projections.graph import GraphProjector
-
-    scratch = scratch_run_id(header.run_id)
-    inner = GraphProjector(driver, database=database)
-    inner.drop(scratch)
+    memory = graph_memory(driver, database, header.run_id, key=scratch_run_id(header.run_id))
     try:
-        controller = Controller(body, config)
         sink = CheckingSink(logged[:-1] if ended is not None else logged)
-        stop = _stopper(sink, controller, logged, ended)
-        projector = RenamingProjector(inner, scratch)
-        agent = Agent(
-            config=config, seed=header.seed, header=header, controller=controller, writer=sink,
-            projector=projector, graph=GraphReader(driver, database, scratch),
-            ids=IdCounter(), inputs=external_inputs(config, logged), stop=stop, on_step=on_step,
+        # the stop rule reads the session's clock; it is first called once the session exists
+        stop = _stopper(sink, lambda: session.time_ns, logged, ended)
+        session = Session(
+            config, header.seed, body, header, writer=sink, memory=memory,
+            inputs=LogInputSource.from_log(logged), stop=stop, on_step=on_step, observers=observers,
         )
         try:
-            agent.run()
+            session.run()
         except Diverged as exc:
             return exc.difference.index, exc.difference, sink.events
         replayed = sink.events
         if ended is not None and ended.reason in ("completed", "interrupted"):
-            final = agent.ended_event()
+            final = session.ended_event()
             index = sink.count
             if index < len(logged):
                 try:
                     check(index, logged[index], final)
                 except Diverged as exc:
                     return index, exc.difference, replayed
-                projector.process_event(index, final)  # as the recorder does when it closes the log
-                projector.flush()
+                session.end(index, final)  # as the recorder does when it closes the log
                 return index + 1, None, [*replayed, final]
         if sink.count < len(logged) - (1 if ended is not None else 0):
             index = sink.count
@@ -242,16 +220,16 @@ def _run(
         return 1 + len(replayed), None, replayed
     finally:
         if not keep_scratch:
-            inner.drop(scratch)
+            memory.drop()
 
 
-def _stopper(sink: CheckingSink, controller: Any, logged: list[Event], ended: RunEnded | None) -> Callable[[], bool]:
+def _stopper(sink: CheckingSink, clock: Callable[[], int], logged: list[Event], ended: RunEnded | None) -> Callable[[], bool]:
     """When the replay must stop before the config's end: at the end of a truncated log, at the
     instant an interrupted recording stopped, before the event a crashed recording died on."""
     if ended is None:
         return lambda: sink.count >= len(logged)
     if ended.reason == "interrupted":
-        return lambda: sink.count >= len(logged) - 1 and controller.time_ns >= ended.t_ns
+        return lambda: sink.count >= len(logged) - 1 and clock() >= ended.t_ns
     if ended.reason != "completed":
         return lambda: sink.count >= len(logged) - 1
     return lambda: False

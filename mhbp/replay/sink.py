@@ -1,4 +1,4 @@
-"""The two adapters replay puts around the agent loop: a checking event sink and a renaming projector."""
+"""The event sink replay puts in place of the log writer: each event is checked against the log as it is made."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import dataclasses
 from typing import Any
 
 from mhbp.replay.compare import Difference, first_difference
-from recorders.events import Event, RunStarted
+from recorders.events import Event
 
 
 class Diverged(Exception):
@@ -45,22 +45,3 @@ def check(index: int, logged: Event, replayed: Event) -> None:
     diff = first_difference([logged], [replayed])
     if diff is not None:
         raise Diverged(dataclasses.replace(diff, index=index))
-
-
-class RenamingProjector:
-    """Feeds the live graph projector under another run key (the replay's scratch namespace).
-
-    Only the header carries the run id, so renaming it moves the whole projection; the events
-    the agent produces (and that are compared with the log) keep the recorded run id."""
-
-    def __init__(self, inner: Any, run_id: str) -> None:
-        self.inner = inner
-        self.run_id = run_id
-
-    def process_event(self, index: int, event: Event) -> None:
-        if isinstance(event, RunStarted):
-            event = dataclasses.replace(event, run_id=self.run_id)
-        self.inner.process_event(index, event)
-
-    def flush(self) -> None:
-        self.inner.flush()

@@ -36,7 +36,8 @@ from mhbp.seeding import named_stream
 from mhbp.engines.base import EngineContext, create_engine
 from mhbp.graphdb.read import GraphReader
 from mhbp.ids import IdCounter
-from mhbp.run.tutor import InputSource, TutorRejected, TutorReward
+from mhbp.run.inputs import InputSource
+from mhbp.run.tutor_protocol import TutorRejected, TutorReward
 from recorders.events import (
     DecisionMade,
     Event,

@@ -4,7 +4,8 @@ While ``mhbp record … --tutor human`` runs, a server thread listens on 127.0.0
 port) and writes the port and a per-run random token to ``<data_home>/tutor/current.json``
 (folder 0700, file 0600). ``mhbp tutor reward +10`` reads that file and sends one JSON message.
 The server only parses and queues; the agent loop drains the queue at deterministic points
-(between micro-actions) and logs what it applied, so a replay takes tutor input from the log.
+(between micro-actions) and logs what it applied, so a replay takes tutor input from the log
+(:func:`mhbp.run.inputs.inputs_from_log`).
 """
 
 from __future__ import annotations
@@ -16,33 +17,16 @@ import queue
 import secrets
 import socket
 import threading
-from collections.abc import Iterable
 from pathlib import Path
-from typing import Protocol
 
-from mhbp.run.tutor_protocol import MAX_MESSAGE_BYTES, TutorRejected, TutorReward, build_message, parse_message
 from mhbp.errors import TutorError
 from mhbp.paths import data_home
+from mhbp.run.inputs import TutorInput
+from mhbp.run.tutor_protocol import MAX_MESSAGE_BYTES, TutorRejected, TutorReward, build_message, parse_message
 
-__all__ = [
-    "InputSource",
-    "LogInputSource",
-    "inputs_from_log",
-    "TutorRejected",
-    "TutorReward",
-    "TutorServer",
-    "send_reward",
-    "tutor_file",
-]
+__all__ = ["TutorServer", "send_reward", "tutor_file"]
 
-TutorInput = TutorReward | TutorRejected
 _READ_TIMEOUT = 2.0
-
-
-class InputSource(Protocol):
-    """External input for the agent loop, polled once per loop step at simulation time ``now_ns``."""
-
-    def poll(self, now_ns: int) -> list[TutorInput]: ...
 
 
 def tutor_file() -> Path:
@@ -195,42 +179,3 @@ def send_reward(value: float, note: str = "", *, announce: Path | None = None, t
         raise TutorError(f"the recording refused the message: {answer.get('error', 'no reply')}")
     answer["run_id"] = info.get("run_id")
     return answer
-
-
-# ---------------------------------------------------------------------- replay
-
-
-def inputs_from_log(events: Iterable[object]) -> list[tuple[int, TutorInput]]:
-    """The tutor input a recording applied, from its events: ``FeedbackGiven(source="tutor")`` with a
-    run whose tutor is human, and every ``InputRejected``, as ``(t_ns, item)`` in log order."""
-    from recorders.events import FeedbackGiven, InputRejected, RunStarted
-
-    items: list[tuple[int, TutorInput]] = []
-    human = False
-    for event in events:
-        if isinstance(event, RunStarted):
-            human = event.config.get("tutor", {}).get("kind") == "human"
-        elif isinstance(event, FeedbackGiven) and event.source == "tutor" and human:
-            items.append((event.t_ns, TutorReward(event.value, event.note)))
-        elif isinstance(event, InputRejected):
-            items.append((event.t_ns, TutorRejected(event.reason, event.size)))
-    return items
-
-
-class LogInputSource:
-    """Tutor input taken back from a log: yields each logged item once its ``t_ns`` is reached.
-
-    ``items`` are ``(t_ns, TutorReward | TutorRejected)`` in log order (from ``FeedbackGiven``
-    events with ``source == "tutor"`` and from ``InputRejected`` events).
-    """
-
-    def __init__(self, items: Iterable[tuple[int, TutorInput]]) -> None:
-        self._items = list(items)
-        self._next = 0
-
-    def poll(self, now_ns: int) -> list[TutorInput]:
-        out: list[TutorInput] = []
-        while self._next < len(self._items) and self._items[self._next][0] <= now_ns:
-            out.append(self._items[self._next][1])
-            self._next += 1
-        return out

@@ -10,7 +10,7 @@ import json
 import pytest
 
 from mhbp.paths import DATA_DIR, LOGS_DIR
-from mhbp.run.record import project_events_as
+from projections.project import project_events_as
 from mhbp.replay.shipped import SHIPPED, golden_path
 from projections.fingerprint import graph_drop, graph_fingerprint, graph_stats
 from recorders.reader import read_events

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from mhbp.replay.sink import CheckingSink, Diverged, RenamingProjector
+from mhbp.replay.sink import CheckingSink, Diverged
+from projections.project import RenamingProjector
 from mhbp.replay.summary import summarize
 from mhbp.errors import ConfigError
 from mhbp.replay.shipped import SHIPPED, select

@@ -10,7 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from mhbp.run.record import partial_path, project_events_as, record, resolve_config, run_id_for
+from mhbp.run.header import run_id_for
+from mhbp.run.record import partial_path, record, resolve_config
+from projections.project import project_events_as
 from projections.fingerprint import graph_fingerprint
 from recorders.events import DecisionMade, FeedbackGiven, MacroActionCreated, MicroActionExecuted, RunEnded
 from recorders.reader import read_events

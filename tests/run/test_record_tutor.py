@@ -6,7 +6,8 @@ import json
 import socket
 
 from mhbp.run.record import record, resolve_config
-from mhbp.run.tutor import LogInputSource, inputs_from_log, send_reward
+from mhbp.run.inputs import LogInputSource, inputs_from_log
+from mhbp.run.tutor import send_reward
 from projections.fingerprint import graph_drop
 from recorders.events import FeedbackGiven, InputRejected, RunEnded
 from recorders.reader import read_events

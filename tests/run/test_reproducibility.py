@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import pytest
 
-from mhbp.run.record import project_events_as, record, resolve_config
+from mhbp.run.record import record, resolve_config
+from projections.project import project_events_as
 from mhbp.replay.run import replay, scratch_run_id
 from mhbp.replay.shipped import SEED, SHIPPED, shipped_path
 from projections.fingerprint import graph_fingerprint

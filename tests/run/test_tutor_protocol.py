@@ -11,7 +11,8 @@ import pytest
 
 from mhbp.run.tutor_protocol import MAX_MESSAGE_BYTES, TutorRejected, TutorReward, build_message, parse_message
 from mhbp.errors import TutorError
-from mhbp.run.tutor import LogInputSource, TutorServer, send_reward
+from mhbp.run.inputs import LogInputSource
+from mhbp.run.tutor import TutorServer, send_reward
 
 TOKEN = "s3cret-token"
 

@@ -1,0 +1,72 @@
+"""The checks on what ``mhbp record`` is asked for: the config with its overrides, the seed, the run id, the output."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+from mhbp.config.experiments import load_config
+from mhbp.config.model import RunConfig
+from mhbp.errors import ConfigError, LogError, did_you_mean
+from mhbp.ids import run_id_problem
+
+TUTOR_KINDS = ("scripted", "human", "none")
+
+
+def resolve_config(
+    target: str,
+    *,
+    sim_seconds: float | None = None,
+    tutor: str | None = None,
+    body: str | None = None,
+) -> RunConfig:
+    """The run config of ``target`` (experiment name or TOML path) with the command-line overrides."""
+    return override(load_config(target), sim_seconds=sim_seconds, tutor=tutor, body=body)
+
+
+def override(config: RunConfig, *, sim_seconds: float | None = None, tutor: str | None = None, body: str | None = None) -> RunConfig:
+    """``config`` with ``run.sim_seconds``, ``tutor.kind`` and ``body.path`` replaced when given."""
+    if sim_seconds is not None:
+        if isinstance(sim_seconds, bool) or not isinstance(sim_seconds, (int, float)) or not (
+            math.isfinite(sim_seconds) and sim_seconds > 0
+        ):
+            raise ConfigError(f"--sim-seconds {sim_seconds!r} must be a positive number of simulated seconds")
+        config = dataclasses.replace(config, run=dataclasses.replace(config.run, sim_seconds=float(sim_seconds)))
+    if tutor is not None:
+        if tutor not in TUTOR_KINDS:
+            raise ConfigError(f"--tutor {tutor!r} is not a tutor kind{did_you_mean(tutor, TUTOR_KINDS)}; use one of {', '.join(TUTOR_KINDS)}")
+        config = dataclasses.replace(config, tutor=dataclasses.replace(config.tutor, kind=tutor))
+    if body is not None:
+        config = dataclasses.replace(config, body=dataclasses.replace(config.body, path=str(body)))
+    if config.tutor.kind not in TUTOR_KINDS:
+        raise ConfigError(f"tutor.kind = {config.tutor.kind!r} is not one of {', '.join(TUTOR_KINDS)}")
+    return config
+
+
+def check_seed(seed: object) -> int:
+    """A seed is a non-negative whole number."""
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ConfigError(f"--seed {seed!r} must be a non-negative whole number")
+    return seed
+
+
+def check_run_id(run_id: str) -> None:
+    """A chosen run id follows :func:`mhbp.ids.run_id_problem` (it names files and graph keys)."""
+    problem = run_id_problem(run_id)
+    if problem is not None:
+        raise ConfigError(f"run id {run_id!r} is not usable: {problem}", hint="e.g. my-run-1")
+
+
+def check_output(out: Path) -> Path:
+    """``out`` is a file name in an existing folder."""
+    if out.is_dir():
+        raise LogError(f"output {out} is a directory", hint="give a file name, e.g. -o run.mcap")
+    if not out.parent.is_dir():
+        raise LogError(f"output folder {out.parent} does not exist", hint="create it or choose another -o")
+    return out
+
+
+def partial_path(out: Path) -> Path:
+    """Where the log is written until the run ends cleanly."""
+    return out.with_name(out.name + ".partial")

@@ -1,0 +1,153 @@
+"""One run of the agent, wired once: what ``mhbp record`` and ``mhbp replay`` share.
+
+A :class:`Session` is built from the resolved config, the seed, the loaded body, the run header,
+the external inputs and two sinks — the event writer (the log file, or replay's checking sink)
+and the run's :class:`Memory` (the live graph it writes and its engines read). It builds the
+controller, the id counter and the :class:`~mhbp.run.agent.Agent` (which builds the engines),
+and runs the loop; the caller closes the run with :meth:`Session.end`.
+
+Observers watch a run without taking part in it: an object with ``on_event(index, event)`` is
+called for every event after the live projector took it (the header first, ``RunEnded`` last;
+a replay passes the logged header), one with ``on_physics_step(controller)`` after every MuJoCo
+step (the controller then steps one at a time, which integrates exactly as one batched call).
+Observers must not change the body, the graph or the loop; whatever they do, the events are the same.
+
+Recording adds the log writer, Ctrl-C handling and pacing (:mod:`mhbp.run.record`); replay adds
+the checking sink and the stop rule of a truncated or interrupted log (:mod:`mhbp.replay.run`).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+from mhbp.body.controller import Controller
+from mhbp.config.model import RunConfig
+from mhbp.graphdb.read import GraphReader
+from mhbp.ids import IdCounter
+from mhbp.run.agent import Agent, EventSink, LiveProjector
+from mhbp.run.inputs import InputSource
+from mhbp.run.stats import AgentStats
+from projections.graph import GraphProjector
+from projections.project import RenamingProjector
+from recorders.events import Event, RunEnded, RunStarted
+
+__all__ = ["EventObserver", "Memory", "Session", "StepObserver", "graph_memory"]
+
+
+class EventObserver(Protocol):
+    def on_event(self, index: int, event: Event) -> None: ...
+
+
+class StepObserver(Protocol):
+    def on_physics_step(self, controller: Controller) -> None: ...
+
+
+@dataclass
+class Memory:
+    """What a run remembers into and recalls from: the live projector it feeds every event to,
+    the reader its engines query, and how to empty it (``drop``)."""
+
+    projector: LiveProjector
+    reader: GraphReader
+    drop: Callable[[], Any]
+
+
+def graph_memory(driver: Any, database: str, run_id: str, *, key: str | None = None) -> Memory:
+    """The Neo4j graph of a run under graph key ``key`` (default: the run id), emptied first.
+
+    With another ``key`` the header is renamed on its way to the graph (a replay's scratch
+    namespace), while the events the agent produces keep ``run_id``."""
+    key = run_id if key is None else key
+    inner = GraphProjector(driver, database=database)
+    inner.drop(key)  # a run starts from an empty graph (re-recording the same run id replaces it)
+    projector: LiveProjector = inner if key == run_id else RenamingProjector(inner, key)
+    return Memory(projector, GraphReader(driver, database, key), lambda: inner.drop(key))
+
+
+class _Projecting:
+    """The agent's projector: times the live projector (flushes may write Neo4j), then tells observers."""
+
+    def __init__(self, inner: LiveProjector, observers: list[EventObserver]) -> None:
+        self.inner = inner
+        self.observers = observers
+        self.seconds = 0.0
+        self.flushes = 0
+
+    def process_event(self, index: int, event: Event) -> None:
+        start = time.perf_counter()
+        self.inner.process_event(index, event)  # may flush when its batch fills
+        self.seconds += time.perf_counter() - start
+        for observer in self.observers:
+            observer.on_event(index, event)
+
+    def flush(self) -> None:
+        start = time.perf_counter()
+        self.inner.flush()
+        self.seconds += time.perf_counter() - start
+        self.flushes += 1
+
+
+class Session:
+    """One run: controller, engines and loop wired from (config, seed, body, header, inputs, sinks)."""
+
+    def __init__(
+        self,
+        config: RunConfig,
+        seed: int,
+        body: Any,
+        header: RunStarted,
+        *,
+        writer: EventSink,
+        memory: Memory,
+        inputs: InputSource | None = None,
+        stop: Callable[[], bool] | None = None,
+        pace: Callable[[int], None] | None = None,
+        on_step: Callable[[AgentStats], None] | None = None,
+        observers: Iterable[object] = (),
+    ) -> None:
+        observers = list(observers)
+        for observer in observers:
+            if not callable(getattr(observer, "on_event", None)) and not callable(getattr(observer, "on_physics_step", None)):
+                raise TypeError(f"observer {observer!r} has neither on_event(index, event) nor on_physics_step(controller)")
+        self.config, self.seed, self.header, self.memory = config, seed, header, memory
+        self.controller = Controller(body, config)
+        self.controller.step_observers.extend(o.on_physics_step for o in observers if callable(getattr(o, "on_physics_step", None)))
+        self.projector = _Projecting(memory.projector, [o for o in observers if callable(getattr(o, "on_event", None))])
+        # Building the agent builds the engines: a config or body they refuse (unknown motor, a
+        # scripted task without its sites …) stops here, before the caller opens any file.
+        self.agent = Agent(
+            config=config, seed=seed, header=header, controller=self.controller, writer=writer,
+            projector=self.projector, graph=memory.reader, ids=IdCounter(), inputs=inputs,
+            stop=stop, pace=pace, on_step=on_step,
+        )
+
+    @property
+    def stats(self) -> AgentStats:
+        return self.agent.stats
+
+    @property
+    def time_ns(self) -> int:
+        """Simulation time now."""
+        return self.controller.time_ns
+
+    @property
+    def flush_seconds(self) -> float:
+        """Wall time spent in the live projector (its Neo4j writes)."""
+        return self.projector.seconds
+
+    def run(self) -> AgentStats:
+        """Run the loop until the config's end or ``stop()``; then close with :meth:`end`."""
+        return self.agent.run()
+
+    def ended_event(self) -> RunEnded:
+        """The ``RunEnded`` of a loop that returned (completed or interrupted)."""
+        return self.agent.ended_event()
+
+    def end(self, index: int, ended: RunEnded) -> None:
+        """Feed the closing ``RunEnded`` (log index ``index``) to the memory and observers, and flush."""
+        self.stats.events += 1
+        self.projector.process_event(index, ended)
+        self.projector.flush()
