@@ -61,3 +61,32 @@ def cleanup(neo4j_driver, neo4j_settings) -> Iterator[list[str]]:
     yield ids
     for run in ids:
         graph_drop(neo4j_driver, neo4j_settings.database, run)
+
+
+@pytest.hookimpl(tryfirst=True)  # before ``-m`` deselects by marker
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Mark each test ``neo4j`` / ``mujoco`` by what it uses (the rule is in ``tests/markers.py``)."""
+    from tests import markers
+
+    markers.COLLECTED[:] = items
+    for item in items:
+        used = getattr(item, "fixturenames", ())
+        if markers.NEO4J_FIXTURE in used:
+            item.add_marker(pytest.mark.neo4j)
+        info = getattr(item, "_fixtureinfo", None)  # pytest's record of the fixtures the test resolved
+        defs = info.name2fixturedefs.values() if info is not None else ()
+        modules = {getattr(getattr(item, "module", None), "__name__", ""), *(d.func.__module__ for chain in defs for d in chain)}
+        if any(m in markers.project_modules() and markers.reaches_mujoco(m) for m in modules):
+            item.add_marker(pytest.mark.mujoco)
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_teardown(item: pytest.Item) -> Iterator[None]:
+    """A test that got a Neo4j fixture at run time (``request.getfixturevalue``) must carry ``neo4j`` too."""
+    from tests import markers
+
+    got = set(getattr(getattr(item, "_request", None), "_fixture_defs", ()))  # pytest's record, getfixturevalue included
+    yield  # the fixtures are torn down first, so a failure here leaves pytest's state consistent
+    if markers.NEO4J_FIXTURE in got and item.get_closest_marker("neo4j") is None:
+        pytest.fail(f"{item.nodeid} uses {markers.NEO4J_FIXTURE} without the neo4j marker: mark it (see tests/markers.py)",
+                    pytrace=False)

@@ -16,6 +16,8 @@ from typer.testing import CliRunner
 from mhbp.cli.body import body_app
 from mhbp.errors import BodyError, MicroActionError
 
+pytestmark = pytest.mark.mujoco  # the body commands load the model
+
 runner = CliRunner()
 
 

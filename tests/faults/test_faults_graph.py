@@ -19,6 +19,8 @@ from recorders.reader import open_log, read_events
 from tests.faults import fault_logs as fl
 from tests.faults.fault_cli import DEAD_NEO4J_URI, MhbpRunner, neo4j_env, shared_runner
 
+pytestmark = pytest.mark.mujoco  # records and replays logs in child processes
+
 
 @pytest.fixture(scope="module")
 def mhbp() -> MhbpRunner:

@@ -16,6 +16,8 @@ import pytest
 
 from tests.faults.fault_cli import MhbpRunner, neo4j_env, shared_runner
 
+pytestmark = pytest.mark.mujoco  # mhbp record in child processes
+
 ONE_MOTOR = (
     '<mujoco><worldbody><body name="arm"><joint name="j" type="hinge" range="-1 1" limited="true"/>'
     '<geom type="capsule" size=".05 .2"/></body></worldbody><actuator><position joint="j" kp="10"/></actuator></mujoco>'

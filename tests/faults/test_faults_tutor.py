@@ -81,6 +81,7 @@ def _raw(port: int, data: bytes) -> dict:
     return json.loads(reply)
 
 
+@pytest.mark.mujoco  # a real recording in a child process
 def test_a_recording_survives_bad_tutor_messages_and_logs_them(
     mhbp: MhbpRunner, tmp_path: Path, neo4j_settings, neo4j_driver
 ) -> None:

@@ -25,6 +25,8 @@ from mhbp.graphdb.connect import Neo4jSettings, open_driver
 from mhbp.graphdb.server import ServerConfig
 from mhbp.cypher import load
 
+pytestmark = [pytest.mark.neo4j, pytest.mark.timeout(600)]  # installs and starts Neo4j servers of its own (minutes when cold)
+
 
 def _free_port() -> int:
     with socket.socket() as s:
@@ -88,6 +90,7 @@ LOOPBACK = {
 }
 
 
+@pytest.mark.slow
 def test_write_and_read_through_the_driver(server: ServerConfig, run_id: str) -> None:
     settings = neo4j_server.local_settings(start=False, cfg=server)
     assert settings.uri == f"bolt://127.0.0.1:{server.bolt_port}"
@@ -185,6 +188,7 @@ def test_server_that_dies_at_start_names_its_log(tmp_path: Path) -> None:
     assert not neo4j_server.server_status(cfg).running
 
 
+@pytest.mark.slow
 def test_stop_then_reset(server: ServerConfig) -> None:
     pid = neo4j_server.server_status(server).pid
     state = json.loads(server.state_file.read_text())

@@ -76,6 +76,7 @@ def test_experiment_6_config_gives_specific_created_and_generic(projector, neo4j
     assert wrong == []
 
 
+@pytest.mark.slow
 def test_late_events_are_inserted_at_their_place(projector, neo4j_driver, run_id) -> None:
     """Rewards logged after a later State (out of (t_ns, id) order) across flushes still chain in order."""
     events = list(_synthetic.events(run_id, 2500, seed=8, disorder=0.8, generic_sequence=True))
@@ -225,6 +226,7 @@ class _Proxy:
                     pass
 
 
+@pytest.mark.slow
 def test_lost_server_is_a_clear_error_and_the_next_run_resumes(projector, neo4j_driver, neo4j_settings, run_id) -> None:
     import neo4j
     from urllib.parse import urlparse

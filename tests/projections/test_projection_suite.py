@@ -21,7 +21,7 @@ from tests.factories import synthetic as _synthetic
 from projections.project import project_log
 from recorders.reader import open_log
 
-BACKENDS = ["graph", "tables"]
+BACKENDS = [pytest.param("graph", marks=pytest.mark.neo4j), "tables"]  # graph asks for neo4j_driver at run time
 N_EVENTS = 1500
 
 
@@ -83,6 +83,7 @@ def test_projecting_twice_changes_nothing(make, log, run_id) -> None:
     assert make().fingerprint(run_id) == fp
 
 
+@pytest.mark.slow
 def test_fingerprint_is_independent_of_batching(make, log, run_id) -> None:
     big = make(batch_size=10_000)
     project_log(log, {"p": big})

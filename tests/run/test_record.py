@@ -113,6 +113,7 @@ def test_a_crash_leaves_a_readable_partial_and_keeps_the_old_log(tmp_path, neo4j
     assert any(isinstance(e, MicroActionExecuted) for e in events)
 
 
+@pytest.mark.neo4j  # record() connects to the server before it checks the motor names
 def test_bad_inputs_are_refused_before_anything_is_written(tmp_path) -> None:
     from mhbp.errors import ConfigError, LogError
 

@@ -14,6 +14,8 @@ import pytest
 from recorders.events import FeedbackGiven, RunEnded
 from recorders.reader import read_events
 
+pytestmark = pytest.mark.mujoco  # child processes record a simulated body
+
 MHBP = [str(Path(sys.executable).with_name("mhbp"))]
 
 
