@@ -1,5 +1,8 @@
 """The agent loop: one deterministic schedule on simulation time for every engine.
 
+The engines are built by :mod:`mhbp.run.engine_set`, their timers kept by :mod:`mhbp.run.timers`,
+what happened counted in :mod:`mhbp.run.stats`; this module is the loop, its queues and plans.
+
 Each loop step happens at one simulation instant ``now`` and always moves time forward:
 
 1. external (tutor) input received since the previous step is applied (deterministic point);
@@ -30,18 +33,17 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
-from mhbp.run.stats import AgentStats
 from mhbp.config.model import RunConfig
-from mhbp.seeding import named_stream
-from mhbp.engines.base import EngineContext, create_engine
 from mhbp.graphdb.read import GraphReader
 from mhbp.ids import IdCounter
+from mhbp.run.engine_set import build_engines
 from mhbp.run.inputs import InputSource
+from mhbp.run.stats import AgentStats
+from mhbp.run.timers import NS, ORDER, Timers, extra_timer, ns
 from mhbp.run.tutor_protocol import TutorRejected, TutorReward
+from mhbp.seeding import named_stream
 from recorders.events import (
-    DecisionMade,
     Event,
-    FeedbackGiven,
     InputRejected,
     MacroActionCreated,
     MicroActionExecuted,
@@ -57,7 +59,6 @@ __all__ = ["MAX_PENDING", "Agent", "AgentStats", "EventSink", "LiveProjector"]
 
 MAX_PENDING = 3
 """Timer-made macro-actions that may wait for the controller before a timer skips its tick."""
-NS = 1_000_000_000
 
 
 class EventSink(Protocol):
@@ -117,16 +118,12 @@ class Agent:
         self._advance_log = getattr(writer, "advance", None)
         self._exec_rng = named_stream(seed, "controller")
 
-        def ctx(name: str) -> EngineContext:
-            return EngineContext(config=config, rng=named_stream(seed, name), graph=graph, body=controller, ids=self.ids)
-
-        self.babbling: Any = create_engine("babbling", ctx("babbling"))
-        self.brainstorm: Any = create_engine("brainstorm", ctx("brainstorm"))
-        from mhbp.engines.understanding import UnderstandingEngine
-
-        self.understanding = UnderstandingEngine(ctx("understanding"), tutor_rng=named_stream(seed, "tutor"))
-        self.decision: Any = create_engine("decision", ctx("decision")) if config.decision.enabled else None
-        self.extra: list[tuple[str, Any]] = [(name, _timed_engine(name, ctx(name))) for name in config.engines.extra]
+        engines = build_engines(config, seed, graph, controller, self.ids)
+        self.babbling: Any = engines.babbling
+        self.brainstorm: Any = engines.brainstorm
+        self.understanding = engines.understanding
+        self.decision: Any = engines.decision
+        self.extra: list[tuple[str, Any]] = engines.extra
 
         self._urgent: deque[_Job] = deque()
         self._timed: deque[_Job] = deque()
@@ -136,33 +133,16 @@ class Agent:
         self._plan_active = False
         self._cycle_waiting = False
         self._babble_interval = config.babbling.interval_seconds
-        self._setup_timers()
+        self.timers = Timers(config, decision=self.decision is not None, extra=config.engines.extra)
         self._emit_indexed(0, header)
-
-    # ------------------------------------------------------------------ timers
-    def _setup_timers(self) -> None:
-        c = self.config
-        self._due: dict[str, int] = {}
-        if c.run.joint_state_hz > 0:
-            self._due["joints"] = 0
-        if c.tutor.kind == "scripted" and c.tutor.interval_seconds > 0:
-            self._due["tutor"] = _ns(c.tutor.interval_seconds)
-        if c.babbling.enabled and c.babbling.interval_seconds > 0:
-            self._due["babbling"] = _ns(c.babbling.interval_seconds)
-        if c.brainstorm.enabled and c.brainstorm.interval_seconds > 0:
-            self._due["brainstorm"] = _ns(c.brainstorm.interval_seconds)
-        if self.decision is not None and c.decision.interval_seconds > 0:
-            self._due["decision"] = _ns(c.decision.interval_seconds)
-        for name in c.engines.extra:
-            self._due[f"extra:{name}"] = _ns(c.engines.interval_seconds)
 
     # ------------------------------------------------------------------ main loop
     def run(self, sim_seconds: float | None = None) -> AgentStats:
         """Run until ``sim_seconds`` (default ``run.sim_seconds``) or ``stop()``; returns the stats.
 
         The caller closes the log with ``RunEnded`` (see :meth:`ended_event`)."""
-        end_ns = _ns(self.config.run.sim_seconds if sim_seconds is None else sim_seconds)
-        step_ns = max(1, _ns(self.config.run.timestep))
+        end_ns = ns(self.config.run.sim_seconds if sim_seconds is None else sim_seconds)
+        step_ns = max(1, ns(self.config.run.timestep))
         reason = "completed"
         while True:
             now = self.controller.time_ns
@@ -176,7 +156,7 @@ class Agent:
             self._apply_inputs(now)
             self._fire_timers(now)
             if not self._execute_one():
-                target = min([end_ns, *self._due.values()])
+                target = self.timers.next_due(end_ns)
                 self.controller.advance(max(target - now, step_ns) / NS)
                 if self._advance_log is not None:
                     self._advance_log(self.controller.time_ns)
@@ -199,21 +179,7 @@ class Agent:
 
     def _emit_indexed(self, index: int, event: Event) -> None:
         self.projector.process_event(index, event)
-        s = self.stats
-        s.events += 1
-        if isinstance(event, MacroActionCreated):
-            s.actions_by_engine[event.engine] += 1
-        elif isinstance(event, FeedbackGiven):
-            s.feedback_by_source[event.source] += 1
-            s.reward_sum += event.value
-        elif isinstance(event, MicroActionExecuted):
-            s.micro_actions += 1
-            s.pain += int(event.pain)
-        elif isinstance(event, DecisionMade):
-            s.cycles += 1
-            s.outcomes[event.outcome] += 1
-        elif isinstance(event, InputRejected):
-            s.rejected_inputs += 1
+        self.stats.count(event)
 
     def _emit_all(self, events: list[Event]) -> None:
         for event in events:
@@ -239,20 +205,17 @@ class Agent:
 
     # ------------------------------------------------------------------ timers firing
     def _fire_timers(self, now: int) -> None:
-        for name in ("joints", "tutor", "babbling", "brainstorm", "decision"):
-            due = self._due.get(name)
-            if due is None or due > now:
-                continue
-            getattr(self, f"_tick_{name}")(now)
+        for name in ORDER:
+            if self.timers.is_due(name, now):
+                getattr(self, f"_tick_{name}")(now)
         for name, engine in self.extra:
-            if self._due[f"extra:{name}"] <= now:
+            if self.timers.is_due(extra_timer(name), now):
                 self._tick_extra(name, engine, now)
 
     def _tick_extra(self, name: str, engine: Any, now: int) -> None:
         """An extra engine's tick: it may read the graph (flushed first); a macro-action it makes
         waits in the timers' queue, any other event (e.g. an intrinsic reward) is logged at once."""
-        key = f"extra:{name}"
-        self._due[key] = _next_after(self._due[key], _ns(self.config.engines.interval_seconds), now)
+        self.timers.every(extra_timer(name), ns(self.config.engines.interval_seconds), now)
         if len(self._timed) >= MAX_PENDING:
             self.stats.skipped_ticks[name] += 1
             return
@@ -261,31 +224,31 @@ class Agent:
 
     def _tick_joints(self, now: int) -> None:
         self._emit(self.controller.joint_states())
-        self._due["joints"] = _next_after(self._due["joints"], _ns(1.0 / self.config.run.joint_state_hz), now)
+        self.timers.every("joints", ns(1.0 / self.config.run.joint_state_hz), now)
 
     def _tick_tutor(self, now: int) -> None:
         self._emit_all(self.understanding.scripted_check(now))
-        self._due["tutor"] = _next_after(self._due["tutor"], _ns(self.config.tutor.interval_seconds), now)
+        self.timers.every("tutor", ns(self.config.tutor.interval_seconds), now)
 
     def _tick_babbling(self, now: int) -> None:
         if len(self._timed) >= MAX_PENDING:
             self.stats.skipped_ticks["babbling"] += 1
         elif self._queue_action(self.babbling.babble(now), urgent=False):
             self._babble_interval *= 1.0 + self.config.babbling.decrease_rate
-        self._due["babbling"] = now + _ns(self._babble_interval)
+        self.timers.after("babbling", ns(self._babble_interval), now)
 
     def _tick_brainstorm(self, now: int) -> None:
         b = self.config.brainstorm
         if len(self._timed) >= MAX_PENDING:
             self.stats.skipped_ticks["brainstorm"] += 1
-            self._due["brainstorm"] = now + _ns(b.interval_seconds)
+            self.timers.after("brainstorm", ns(b.interval_seconds), now)
             return
         self.projector.flush()
         made = self._queue_action(self.brainstorm.brainstorm(now), urgent=False)
-        self._due["brainstorm"] = now + _ns(b.interval_seconds + (b.pausing if made else 0.0))
+        self.timers.after("brainstorm", ns(b.interval_seconds + (b.pausing if made else 0.0)), now)
 
     def _tick_decision(self, now: int) -> None:
-        self._due["decision"] = _next_after(self._due["decision"], _ns(self.config.decision.interval_seconds), now)
+        self.timers.every("decision", ns(self.config.decision.interval_seconds), now)
         if self._plan_active or self._cycle_waiting or self._urgent:
             # a plan runs, or the previous cycle's fallback has not started yet: skip this tick
             self.stats.skipped_ticks["decision"] += 1
@@ -428,30 +391,3 @@ class Agent:
             self._emit(event)
             if isinstance(event, MicroActionExecuted):
                 self._emit_all(self.understanding.on_micro(event))
-
-
-def _ns(seconds: float) -> int:
-    return int(round(seconds * NS))
-
-
-def _next_after(due: int, period: int, now: int) -> int:
-    """The first ``due + k * period`` strictly after ``now`` (missed ticks are skipped, not bunched)."""
-    if period <= 0:
-        return now + 1
-    nxt = due + period
-    if nxt <= now:
-        nxt += ((now - nxt) // period + 1) * period
-    return nxt
-
-
-def _timed_engine(name: str, ctx: EngineContext) -> Any:
-    """Build extra engine ``name``; it must have ``tick(now_ns) -> list[Event]`` to run on a timer."""
-    from mhbp.errors import ConfigError
-
-    engine = create_engine(name, ctx)
-    if not callable(getattr(engine, "tick", None)):
-        raise ConfigError(
-            f"engines.extra: engine '{name}' has no tick(now_ns) method, so the loop cannot run it on a timer",
-            hint="give the engine class a tick(now_ns) -> list[Event] method, or remove it from engines.extra",
-        )
-    return engine

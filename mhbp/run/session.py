@@ -148,6 +148,6 @@ class Session:
 
     def end(self, index: int, ended: RunEnded) -> None:
         """Feed the closing ``RunEnded`` (log index ``index``) to the memory and observers, and flush."""
-        self.stats.events += 1
+        self.stats.count(ended)
         self.projector.process_event(index, ended)
         self.projector.flush()

@@ -5,6 +5,8 @@ from __future__ import annotations
 from collections import Counter
 from dataclasses import dataclass, field
 
+from recorders.events import DecisionMade, Event, FeedbackGiven, InputRejected, MacroActionCreated, MicroActionExecuted
+
 
 @dataclass
 class AgentStats:
@@ -24,6 +26,23 @@ class AgentStats:
     rejected_inputs: int = 0
     skipped_ticks: Counter = field(default_factory=Counter)
     ended: str = ""
+
+    def count(self, event: Event) -> None:
+        """Count one event the run produced (the header and ``RunEnded`` included)."""
+        self.events += 1
+        if isinstance(event, MacroActionCreated):
+            self.actions_by_engine[event.engine] += 1
+        elif isinstance(event, FeedbackGiven):
+            self.feedback_by_source[event.source] += 1
+            self.reward_sum += event.value
+        elif isinstance(event, MicroActionExecuted):
+            self.micro_actions += 1
+            self.pain += int(event.pain)
+        elif isinstance(event, DecisionMade):
+            self.cycles += 1
+            self.outcomes[event.outcome] += 1
+        elif isinstance(event, InputRejected):
+            self.rejected_inputs += 1
 
     @property
     def decisions_taken(self) -> int:
