@@ -47,9 +47,10 @@ def _register_all() -> None:
     from mhbp.cli import replay as cli_replay
     from mhbp.cli import report as cli_report
     from mhbp.cli import record as cli_run
+    from mhbp.cli import sweep as cli_sweep
 
     for module in (
-        cli_db, cli_log, cli_body, cli_graph, cli_experiments, cli_run, cli_decisions, cli_replay, cli_report
+        cli_db, cli_log, cli_body, cli_graph, cli_experiments, cli_run, cli_decisions, cli_replay, cli_report, cli_sweep
     ):
         module.register(app)
 

@@ -38,6 +38,10 @@ def record_command(
     output: Path = typer.Option(None, "-o", "--output", help="Log file to write (default: ./<run id>.mcap). Written as LOG.partial and renamed when the run ends."),
     realtime: bool = typer.Option(False, "--realtime", help="Pace the simulation to the wall clock, so a person can follow (and tutor) it."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar; print only the summary."),
+    sets: list[str] = typer.Option(
+        None, "--set", metavar="KEY=VALUE",
+        help="Change one config key (section.key, as in the TOML files), e.g. --set decision.max_hops=4. Repeatable.",
+    ),
     run_id: str = typer.Option(
         None, "--run-id",
         help="Name of the run in the log and the graph (default: <experiment>-s<seed>-<hash of the config>). A graph already stored under it is replaced.",
@@ -48,6 +52,10 @@ def record_command(
     from mhbp.run.record import record, resolve_config
 
     config = resolve_config(target, sim_seconds=sim_seconds, tutor=tutor, body=body)
+    if sets:
+        from mhbp.config import overrides
+
+        config = overrides.apply(config, [(k, v[0]) for k, v in overrides.parse_sets(sets, many=False)])
     total = config.run.sim_seconds
     progress, on_step, on_start = _progress(total, quiet)
     with progress if progress is not None else _Null():

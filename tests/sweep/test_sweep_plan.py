@@ -1,0 +1,90 @@
+"""Sweep planning without Ray: seeds, ``--set`` options and task expansion (pure logic)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from mhbp.config import overrides
+from mhbp.errors import ConfigError
+from mhbp.sweep.tasks import parse_seeds, plan_sweep
+
+
+def test_seeds_ranges_and_lists() -> None:
+    assert parse_seeds("0-3") == [0, 1, 2, 3]
+    assert parse_seeds("7") == [7]
+    assert parse_seeds("0,3,5-7") == [0, 3, 5, 6, 7]
+
+
+@pytest.mark.parametrize("text,words", [("3-1", "backwards"), ("a", "not a seed"), ("0,0-2", "twice"), ("-1", "not a seed")])
+def test_bad_seeds_are_one_line(text: str, words: str) -> None:
+    with pytest.raises(ConfigError, match=words):
+        parse_seeds(text)
+
+
+def test_set_values_are_typed_like_the_toml_files() -> None:
+    assert overrides.parse_set("decision.max_hops=2,4") == ("decision.max_hops", [2, 4])
+    assert overrides.parse_set("decision.similarity_threshold=1,0.25") == ("decision.similarity_threshold", [1.0, 0.25])
+    assert overrides.parse_set("babbling.mode=out,baseline") == ("babbling.mode", ["out", "baseline"])
+    assert overrides.parse_set("pain.recorded=true,false") == ("pain.recorded", [True, False])
+    key, values = overrides.parse_set('micro_actions.out_motors=["RArmShx"],["RArmShx", "RArmElx"]')
+    assert values == [("RArmShx",), ("RArmShx", "RArmElx")]
+
+
+@pytest.mark.parametrize(
+    "option,words",
+    [
+        ("decision.max_hop=1", "did you mean 'max_hops'"),
+        ("decison.max_hops=1", "did you mean 'decision'"),
+        ("decision.max_hops=two", "must be an integer"),
+        ("decision.max_hops", "not KEY=VALUE"),
+        ("decision.max_hops=1,1", "given twice"),
+        ("decision.max_hops=1,", "empty value"),
+        ("max_hops=1", "section.key"),
+    ],
+)
+def test_bad_set_options_name_the_key(option: str, words: str) -> None:
+    with pytest.raises(ConfigError, match=words) as info:
+        overrides.parse_set(option)
+    assert "\n" not in str(info.value)
+
+
+def test_plan_is_seeds_times_the_product_of_the_values() -> None:
+    plan = plan_sweep("experiment-02", [0, 1, 2], ["decision.max_hops=2,4", "pain.recorded=true,false"], sim_seconds=5)
+    assert len(plan.tasks) == 12
+    assert len({t.run_id for t in plan.tasks}) == 12
+    assert [t.index for t in plan.tasks] == list(range(12))
+    first = plan.tasks[0]
+    assert first.seed == 0 and first.sets == (("decision.max_hops", 2), ("pain.recorded", True))
+    assert first.config.decision.max_hops == 2 and first.config.pain.recorded is True
+    assert first.config.run.sim_seconds == 5.0
+    assert plan.tasks[-1].seed == 2 and plan.tasks[-1].sets == (("decision.max_hops", 4), ("pain.recorded", False))
+    assert all(t.run_id.startswith(f"experiment-02-s{t.seed}-") for t in plan.tasks)
+
+
+def test_a_human_tutor_is_refused() -> None:
+    with pytest.raises(ConfigError, match="human tutor"):
+        plan_sweep("baseline", [0], ["tutor.kind=scripted,human"])
+    with pytest.raises(ConfigError, match="human tutor"):
+        plan_sweep("baseline", [0], tutor="human")
+
+
+def test_the_cli_refuses_a_bad_key_before_anything_starts(tmp_path) -> None:
+    out = tmp_path / "sweep"
+    mhbp = str(Path(sys.executable).with_name("mhbp"))
+    proc = subprocess.run([mhbp, "sweep", "baseline", "--seeds", "0-1", "--set", "decision.max_hop=1,2", "-o", str(out)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: --set decision.max_hop:") and "did you mean 'max_hops'" in lines[0]
+    assert not out.exists()
+
+
+def test_record_takes_one_value_per_key() -> None:
+    with pytest.raises(ConfigError, match="must be an integer"):
+        overrides.parse_sets(["decision.max_hops=2,4"], many=False)
+    assert overrides.parse_sets(['micro_actions.out_motors=["RArmShx", "RArmElx"]'], many=False) == [
+        ("micro_actions.out_motors", [("RArmShx", "RArmElx")])
+    ]
