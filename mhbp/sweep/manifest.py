@@ -70,7 +70,7 @@ def plan_id(plan: SweepPlan) -> str:
 
 def expected_header(plan: SweepPlan, task: SweepTask) -> Any:
     """The run header ``mhbp record`` writes for this task (the resume check compares with it)."""
-    from mhbp.run.record import make_header
+    from mhbp.run.header import make_header
 
     body = SimpleNamespace(name=plan.body_name, sha256=plan.body_sha256)
     return make_header(task.config, task.seed, body, task.run_id)

@@ -89,7 +89,8 @@ def plan_sweep(
     """Resolve ``target`` with the overrides, parse ``--set`` options and expand every task."""
     from mhbp.body import load_body
     from mhbp.config import overrides
-    from mhbp.run.record import resolve_config, run_id_for
+    from mhbp.run.header import run_id_for
+    from mhbp.run.options import resolve_config
 
     base = resolve_config(target, sim_seconds=sim_seconds, tutor=tutor, body=body)
     if not seeds:

@@ -59,7 +59,8 @@ def _one_line(exc: BaseException) -> str:
 def run_task(spec: TaskSpec, scratch: str | None = None) -> TaskOutcome:
     """Record ``spec`` and return its log; an error becomes a ``failed`` outcome, never an exception."""
     from mhbp.config.model import RunConfig
-    from mhbp.run.record import partial_path, record
+    from mhbp.run.options import partial_path
+    from mhbp.run.record import record
     from recorders.versions import current_versions
 
     start = time.perf_counter()
