@@ -146,3 +146,48 @@ def test_a_task_with_a_bad_value_is_reported_and_the_rest_complete(experiment, t
 
     for entry in by_value[3]:
         graph_drop(neo4j_driver, neo4j_settings.database, entry["run_id"])
+
+
+def test_project_then_report_dir_aggregates_the_four_runs(plan, reference, neo4j_driver, neo4j_settings) -> None:
+    from mhbp.report.figures import compute
+    from mhbp.report.load import read_run
+    from mhbp.sweep.project import project_sweep
+    from projections.fingerprint import graph_stats
+
+    out, logs = reference
+    summary = project_sweep(out, progress=False, echo=lambda _: None)
+    assert summary.logs == 4 and summary.events > 0
+    for task in plan.tasks:
+        labels, _ = graph_stats(neo4j_driver, neo4j_settings.database, task.run_id)
+        assert labels.get("State", 0) > 0
+        assert (out / "tables" / "runs" / f"{task.run_id}.parquet").exists()
+    again = project_sweep(out, progress=False, echo=lambda _: None)
+    assert again.already == 4 and again.events == 0, "projection resumes: nothing left to apply"
+
+    result = CliRunner().invoke(app, ["report", str(out)])
+    assert result.exit_code == 0, result.output
+    assert "sweep report on 4 run(s) in 2 group(s)" in result.output
+    report = out / "report"
+    for name in ("sweep.md", "aggregate.csv", "runs.csv", "sweep_measures.png", "sweep_curves.png"):
+        assert (report / name).stat().st_size > 0
+    assert (report / "sweep_curves.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    import polars as pl
+
+    runs = pl.read_csv(report / "runs.csv")
+    assert sorted(runs["run"].to_list()) == sorted(logs)
+    for row in runs.iter_rows(named=True):  # the lazy measures equal the single-run report's figures
+        figures = compute(read_run(out / "tables", row["run"])).row()
+        for key in ("cycles", "decide", "nothing", "rewards_count", "pain_felt", "pain_recorded", "similar_max"):
+            assert row[key] == figures[key], (row["run"], key)
+        assert row["rewards_sum"] == pytest.approx(figures["rewards_sum"], abs=1e-3)
+    agg_table = pl.read_csv(report / "aggregate.csv")
+    assert set(agg_table["decision.max_hops"].to_list()) == {3, 5}
+    cycles = agg_table.filter(pl.col("measure") == "cycles").sort("decision.max_hops")
+    for value, row in zip((3, 5), cycles.iter_rows(named=True)):
+        mine = runs.filter(pl.col("group") == f"{plan.base.experiment} (decision.max_hops={value})")["cycles"]
+        assert row["runs"] == 2 and row["mean"] == pytest.approx(mine.mean())
+        assert row["ci_low"] <= row["mean"] <= row["ci_high"]
+        assert row["ci_low"] >= mine.min() and row["ci_high"] <= mine.max()
+    first = (report / "aggregate.csv").read_bytes()
+    assert CliRunner().invoke(app, ["report", str(out)]).exit_code == 0
+    assert (report / "aggregate.csv").read_bytes() == first, "the bootstrap is seeded"
