@@ -3,27 +3,24 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 import struct
 import zlib
 from pathlib import Path
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
 from mhbp.cli.body import body_app
 from mhbp.errors import BodyError, MicroActionError
+from tests.harness import console, invoke, run
 
 pytestmark = pytest.mark.mujoco  # the body commands load the model
 
-runner = CliRunner()
 
 
 def test_info_lists_the_26_joints_with_ranges() -> None:
-    result = runner.invoke(body_app, ["info"])
-    assert result.exit_code == 0, result.output
+    result = invoke("info", app=body_app)
+    assert result.code == 0, result.output
     assert "joints (26 motors):" in result.output
     joint_lines = [line for line in result.output.splitlines() if " hinge " in line]
     assert len(joint_lines) == 26
@@ -32,8 +29,8 @@ def test_info_lists_the_26_joints_with_ranges() -> None:
 
 
 def test_info_of_a_missing_body_is_one_clear_error(tmp_path: Path) -> None:
-    result = runner.invoke(body_app, ["info", "--body", str(tmp_path / "x.xml")])
-    assert result.exit_code != 0
+    result = invoke("info", "--body", str(tmp_path / "x.xml"), app=body_app)
+    assert result.code != 0
     assert isinstance(result.exception, BodyError)
     assert "not found" in str(result.exception)
 
@@ -49,8 +46,8 @@ def _read_png(path: Path) -> np.ndarray:
 
 def test_render_writes_a_picture_of_the_body(tmp_path: Path) -> None:
     out = tmp_path / "pose.png"
-    result = runner.invoke(body_app, ["render", "-o", str(out), "--width", "160", "--height", "120"])
-    assert result.exit_code == 0, result.output
+    result = invoke("render", "-o", str(out), "--width", "160", "--height", "120", app=body_app)
+    assert result.code == 0, result.output
     rgb = _read_png(out)
     assert rgb.shape == (120, 160, 3)
     # the orange shell of the body is in the middle of the picture, not at its border
@@ -61,7 +58,7 @@ def test_render_writes_a_picture_of_the_body(tmp_path: Path) -> None:
 
 def test_render_refuses_a_picture_larger_than_the_buffer(tmp_path: Path) -> None:
     out = tmp_path / "big.png"
-    result = runner.invoke(body_app, ["render", "-o", str(out), "--width", "5000", "--height", "100"])
+    result = invoke("render", "-o", str(out), "--width", "5000", "--height", "100", app=body_app)
     assert isinstance(result.exception, BodyError)
     assert not out.exists()
 
@@ -70,8 +67,8 @@ def test_source_prints_the_fig16_form(tmp_path: Path) -> None:
     path = tmp_path / "macro.json"
     path.write_text(json.dumps([{"enabled": True, "function": "function_0002",
                                  "params": {"motor": "RArmEly", "position": 0.5, "multiplier": 4}}]))
-    result = runner.invoke(body_app, ["source", str(path)])
-    assert result.exit_code == 0, result.output
+    result = invoke("source", str(path), app=body_app)
+    assert result.code == 0, result.output
     assert result.output.splitlines() == [
         "# 1 call(s), direction out", 'motor = "RArmEly"', "position = 0.5", "multiplier = 4",
         "self.function_0002(motor, position, multiplier)",
@@ -81,38 +78,31 @@ def test_source_prints_the_fig16_form(tmp_path: Path) -> None:
 def test_source_of_bad_json_is_refused(tmp_path: Path) -> None:
     path = tmp_path / "macro.json"
     path.write_text(json.dumps([{"function": "function_0002", "params": {"motor": "RArmEly", "position": "x"}}]))
-    result = runner.invoke(body_app, ["source", str(path)])
+    result = invoke("source", str(path), app=body_app)
     assert isinstance(result.exception, MicroActionError)
     assert result.output == ""
 
 
 @pytest.mark.parametrize("command", [["--help"], ["info", "--help"], ["render", "--help"], ["source", "--help"]])
 def test_every_body_command_has_help(command: list[str]) -> None:
-    result = runner.invoke(body_app, command)
-    assert result.exit_code == 0 and len(result.output) > 100
-
-
-def _mhbp(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
-    import os
-
-    full_env = {**os.environ, **(env or {})}
-    return subprocess.run([sys.executable, "-c", "from mhbp.cli.app import main; main()", *args],
-                          capture_output=True, text=True, env=full_env, timeout=120)
+    result = invoke(*command, app=body_app)
+    assert result.code == 0 and len(result.output) > 100
 
 
 def test_real_entry_point_lists_26_joints() -> None:
-    result = _mhbp("body", "info")
-    assert result.returncode == 0, result.stderr
-    assert sum(1 for line in result.stdout.splitlines() if " hinge " in line) == 26
+    result = run("body", "info")
+    assert result.code == 0, result.err
+    assert sum(1 for line in result.out.splitlines() if " hinge " in line) == 26
 
 
 def test_without_offscreen_gl_render_is_one_clear_error(tmp_path: Path) -> None:
     out = tmp_path / "pose.png"
-    # OSMesa refuses to load when PyOpenGL is told to use another platform: no usable GL
-    result = _mhbp("body", "render", "-o", str(out), env={"MUJOCO_GL": "osmesa", "PYOPENGL_PLATFORM": "glx"})
-    assert result.returncode == 2
-    assert result.stderr.startswith("error: no offscreen OpenGL") and "libosmesa6" in result.stderr
-    assert len(result.stderr.strip().splitlines()) == 1
+    # OSMesa refuses to load when PyOpenGL is told to use another platform: no usable GL (a fresh
+    # interpreter, as MuJoCo reads MUJOCO_GL when it is imported)
+    result = console("body", "render", "-o", out, env={"MUJOCO_GL": "osmesa", "PYOPENGL_PLATFORM": "glx"})
+    assert result.code == 2
+    assert result.err.startswith("error: no offscreen OpenGL") and "libosmesa6" in result.err
+    assert len(result.err.strip().splitlines()) == 1
     assert not out.exists() and list(tmp_path.iterdir()) == []
 
 
@@ -121,9 +111,9 @@ def test_render_after_a_macro_shows_the_moved_body(tmp_path: Path) -> None:
     macro.write_text(json.dumps([{"function": "function_0002", "params": {"motor": "RArmShx", "position": -1.5}}]))
     plain, raised = tmp_path / "plain.png", tmp_path / "raised.png"
     size = ["--width", "160", "--height", "120", "--seconds", "1"]
-    assert runner.invoke(body_app, ["render", "-o", str(plain), *size]).exit_code == 0
-    result = runner.invoke(body_app, ["render", "-o", str(raised), "--macro", str(macro), *size])
-    assert result.exit_code == 0, result.output
+    assert invoke("render", "-o", str(plain), *size, app=body_app).code == 0
+    result = invoke("render", "-o", str(raised), "--macro", str(macro), *size, app=body_app)
+    assert result.code == 0, result.output
     assert "t=1.25 s" in result.output
     a, b = _read_png(plain), _read_png(raised)
     assert (a != b).any(axis=2).sum() > 100  # the arm moved in the picture
@@ -133,6 +123,6 @@ def test_render_with_a_bad_macro_writes_nothing(tmp_path: Path) -> None:
     macro = tmp_path / "bad.json"
     macro.write_text(json.dumps([{"function": "function_0002", "params": {"motor": "RArmShoulder", "position": 1}}]))
     out = tmp_path / "pose.png"
-    result = runner.invoke(body_app, ["render", "-o", str(out), "--macro", str(macro)])
+    result = invoke("render", "-o", str(out), "--macro", str(macro), app=body_app)
     assert isinstance(result.exception, MicroActionError) and "RArmShoulder" in str(result.exception)
     assert not out.exists()

@@ -10,9 +10,9 @@ from typing import Any
 
 import pytest
 import typer.main
-from typer.testing import CliRunner
 
 from mhbp.cli.app import app
+from tests.harness import invoke
 
 
 def _walk(command: Any, path: tuple[str, ...]) -> list[tuple[tuple[str, ...], Any]]:
@@ -39,8 +39,8 @@ def test_the_app_has_the_db_group_and_its_commands() -> None:
 
 @pytest.mark.parametrize("path,command", COMMANDS, ids=[" ".join(p) or "mhbp" for p, _ in COMMANDS])
 def test_help(path: tuple[str, ...], command: Any) -> None:
-    result = CliRunner().invoke(app, [*path, "--help"])
-    assert result.exit_code == 0, result.output
+    result = invoke(*path, "--help")
+    assert result.code == 0, result.output
     out = _flat(result.output)
     assert f"Usage: mhbp {' '.join(path)}".rstrip() in out
     description = (command.help or command.short_help or "").strip()

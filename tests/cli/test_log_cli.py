@@ -12,12 +12,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 import typer
-from typer.testing import CliRunner
 
 from mhbp.cli import log as cli_log
 from tests.factories.samples import one_of_each, sample_header, sample_run
 from recorders.events import encode
 from recorders.writer import LogWriter
+from tests.harness import invoke
 
 
 def log_cli() -> typer.Typer:
@@ -33,7 +33,7 @@ def log_cli() -> typer.Typer:
 
 
 def run(*args: str):
-    return CliRunner().invoke(log_cli(), ["log", *map(str, args)])
+    return invoke("log", *args, app=log_cli())
 
 
 @pytest.fixture(scope="module")
@@ -51,7 +51,7 @@ def log(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list]:
 def test_info_summarises_header_counts_and_duration(log: tuple[Path, list]) -> None:
     path, events = log
     result = run("info", path)
-    assert result.exit_code == 0, result.output
+    assert result.code == 0, result.output
     out = result.output
     assert "complete:" in out and f"{len(events)} events" in out and "ended: completed" in out
     assert "run-cli (experiment baseline, seed 3)" in out
@@ -66,7 +66,7 @@ def test_info_summarises_header_counts_and_duration(log: tuple[Path, list]) -> N
 def test_cat_prints_one_line_per_event_and_filters_by_kind(log: tuple[Path, list]) -> None:
     path, events = log
     result = run("cat", path)
-    assert result.exit_code == 0, result.output
+    assert result.code == 0, result.output
     lines = result.output.splitlines()
     assert len(lines) == len(events)
     assert lines[0].split()[:3] == ["0", "0.000000s", "run_started"]
@@ -78,7 +78,7 @@ def test_cat_prints_one_line_per_event_and_filters_by_kind(log: tuple[Path, list
 def test_cat_json_lines_hold_the_canonical_json(log: tuple[Path, list]) -> None:
     path, events = log
     result = run("cat", path, "--json")
-    assert result.exit_code == 0, result.output
+    assert result.code == 0, result.output
     lines = result.output.splitlines()
     assert len(lines) == len(events)
     for index, (line, event) in enumerate(zip(lines, events, strict=True)):
@@ -91,14 +91,14 @@ def test_cat_json_lines_hold_the_canonical_json(log: tuple[Path, list]) -> None:
 def test_bad_input_gives_one_line_and_a_nonzero_exit(log: tuple[Path, list], tmp_path: Path) -> None:
     path, _ = log
     unknown = run("cat", path, "--kind", "decision")
-    assert unknown.exit_code != 0
+    assert unknown.code != 0
     assert unknown.output.strip().count("\n") == 0 and "did you mean 'decision_made'" in unknown.output
     missing = run("info", tmp_path / "nope.mcap")
-    assert missing.exit_code != 0 and "no such log file" in missing.output
+    assert missing.code != 0 and "no such log file" in missing.output
     garbage = tmp_path / "garbage.mcap"
     garbage.write_bytes(b"not an mcap file at all")
     bad = run("info", garbage)
-    assert bad.exit_code != 0 and "byte 0: bad magic" in bad.output
+    assert bad.code != 0 and "byte 0: bad magic" in bad.output
     assert bad.output.startswith("error: ") and "Traceback" not in bad.output
 
 
@@ -106,8 +106,8 @@ def test_cat_on_a_truncated_log_prints_what_is_readable_and_says_so(log: tuple[P
     path, events = log
     cut = tmp_path / "cut.mcap"
     cut.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
-    result = CliRunner().invoke(log_cli(), ["log", "cat", str(cut)])
-    assert result.exit_code == 0
+    result = invoke("log", "cat", str(cut), app=log_cli())
+    assert result.code == 0
     note = [line for line in result.output.splitlines() if line.startswith("note: ")]
     assert len(note) == 1 and "truncated after event" in note[0]
     printed = [line for line in result.output.splitlines() if not line.startswith("note: ")]

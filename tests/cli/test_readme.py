@@ -6,9 +6,8 @@ from __future__ import annotations
 import re
 
 import pytest
-from typer.testing import CliRunner
 
-from mhbp.cli.app import app
+from tests.harness import invoke
 from mhbp.paths import REPO_ROOT
 
 README = (REPO_ROOT / "README.md").read_text(encoding="utf-8")
@@ -37,12 +36,11 @@ def test_the_readme_shows_the_main_commands() -> None:
 
 @pytest.mark.parametrize("words", PATHS, ids=" ".join)
 def test_every_command_the_readme_shows_exists(words: tuple[str, ...]) -> None:
-    runner = CliRunner()
-    result = runner.invoke(app, [*words, "--help"])
-    if result.exit_code != 0 and len(words) == 2:
+    result = invoke(*words, "--help")
+    if result.code != 0 and len(words) == 2:
         # the second word was an argument (e.g. `mhbp record experiment-08`): the command itself must exist
-        result = runner.invoke(app, [words[0], "--help"])
-    assert result.exit_code == 0, (words, result.output)
+        result = invoke(words[0], "--help")
+    assert result.code == 0, (words, result.output)
     assert "Usage" in result.output
 
 

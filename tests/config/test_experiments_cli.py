@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-from typer.testing import CliRunner
 
-from mhbp.cli.app import app
+from tests.harness import invoke
 
 
 def test_list_has_one_line_per_experiment() -> None:
-    result = CliRunner().invoke(app, ["experiments"])
-    assert result.exit_code == 0, result.output
+    result = invoke("experiments")
+    assert result.code == 0, result.output
     lines = result.output.strip().splitlines()
     assert len(lines) == 12
     assert lines[0].startswith("baseline") and "root" in lines[0]
@@ -18,8 +17,8 @@ def test_list_has_one_line_per_experiment() -> None:
 
 
 def test_show_prints_resolved_config_and_diff() -> None:
-    result = CliRunner().invoke(app, ["experiments", "show", "experiment-08"])
-    assert result.exit_code == 0, result.output
+    result = invoke("experiments", "show", "experiment-08")
+    assert result.code == 0, result.output
     out = result.output
     assert "[decision]" in out and "max_hops = 50" in out and 'sequence_rel = "SpecificSEQUENCE"' in out
     assert "# changes from experiment-07: 3" in out
@@ -30,12 +29,12 @@ def test_show_prints_resolved_config_and_diff() -> None:
 def test_show_json_is_the_header_form() -> None:
     import json
 
-    result = CliRunner().invoke(app, ["experiments", "show", "experiment-09", "--json"])
-    assert result.exit_code == 0
+    result = invoke("experiments", "show", "experiment-09", "--json")
+    assert result.code == 0
     assert json.loads(result.output)["pain"]["painless_reward"] == 0.5
 
 
 def test_show_unknown_name_fails_with_suggestion() -> None:
-    result = CliRunner().invoke(app, ["experiments", "show", "experimnt-08"])
-    assert result.exit_code != 0
+    result = invoke("experiments", "show", "experimnt-08")
+    assert result.code != 0
     assert "did you mean 'experiment-08'" in str(result.exception)

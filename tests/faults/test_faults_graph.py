@@ -17,14 +17,9 @@ import pytest
 from projections.fingerprint import graph_drop, graph_stats
 from recorders.reader import open_log, read_events
 from tests.faults import fault_logs as fl
-from tests.faults.fault_cli import DEAD_NEO4J_URI, MhbpRunner, neo4j_env, shared_runner
+from tests.harness import DEAD_NEO4J_URI, neo4j_env, run
 
 pytestmark = pytest.mark.mujoco  # records and replays logs in child processes
-
-
-@pytest.fixture(scope="module")
-def mhbp() -> MhbpRunner:
-    return shared_runner()
 
 
 @pytest.fixture(scope="module")
@@ -33,11 +28,11 @@ def graph_env(neo4j_settings) -> dict[str, str]:
 
 
 @pytest.fixture(scope="module")
-def recorded(mhbp: MhbpRunner, graph_env, neo4j_driver, neo4j_settings, tmp_path_factory) -> Iterator[Path]:
+def recorded(graph_env, neo4j_driver, neo4j_settings, tmp_path_factory) -> Iterator[Path]:
     """A real 4 s recording (atlas, no tutor) under a seed no other test uses; its graph is dropped after."""
     out = tmp_path_factory.mktemp("fault-graph") / "real.mcap"
     seed = random.SystemRandom().randrange(10**6, 10**9)
-    result = mhbp("record", "baseline", "--tutor", "none", "--sim-seconds", "4", "--seed", seed, "-q", "-o", out,
+    result = run("record", "baseline", "--tutor", "none", "--sim-seconds", "4", "--seed", seed, "-q", "-o", out,
                   env=graph_env)
     assert result.code == 0, result.err
     run_id = open_log(out).header.run_id
@@ -57,7 +52,7 @@ def _nodes(driver, settings, run_id: str) -> dict[str, int]:
 
 
 def test_project_refuses_a_newer_or_unknown_or_damaged_log_and_writes_no_node(
-    mhbp: MhbpRunner, graph_env, neo4j_driver, neo4j_settings, run_id: str, tmp_path: Path
+    graph_env, neo4j_driver, neo4j_settings, run_id: str, tmp_path: Path
 ) -> None:
     header, events = fl.sample_events(run_id)
     logs = {
@@ -68,11 +63,11 @@ def test_project_refuses_a_newer_or_unknown_or_damaged_log_and_writes_no_node(
     tables = tmp_path / "tables"
     try:
         for needle, log in logs.items():
-            line = mhbp("project", "--no-progress", "--tables", tables, log, env=graph_env).one_error_line()
+            line = run("project", "--no-progress", "--tables", tables, log, env=graph_env).one_error_line()
             assert needle in line and str(log) in line, line
             assert _nodes(neo4j_driver, neo4j_settings, run_id) == {}, "no half-projected graph"
             assert not tables.exists(), "no tables either"
-        ok = mhbp("project", "--no-progress", tmp_path / "good.mcap", env=graph_env)
+        ok = run("project", "--no-progress", tmp_path / "good.mcap", env=graph_env)
         assert ok.code == 0, ok.err
         assert _nodes(neo4j_driver, neo4j_settings, run_id)["Run"] == 1, "the same run projects once the log is good"
     finally:
@@ -80,33 +75,33 @@ def test_project_refuses_a_newer_or_unknown_or_damaged_log_and_writes_no_node(
 
 
 def test_project_with_tables_into_a_file_writes_no_node(
-    mhbp: MhbpRunner, graph_env, neo4j_driver, neo4j_settings, run_id: str, tmp_path: Path
+    graph_env, neo4j_driver, neo4j_settings, run_id: str, tmp_path: Path
 ) -> None:
     """The tables would fail after the graph's flush: the path is checked before anything is written."""
     log = fl.sample_log(tmp_path / "run.mcap", run_id)
     a_file = tmp_path / "tables.parquet"
     a_file.write_bytes(b"not a folder")
-    line = mhbp("project", "--no-progress", "--tables", a_file, log, env=graph_env).one_error_line()
+    line = run("project", "--no-progress", "--tables", a_file, log, env=graph_env).one_error_line()
     assert f"--tables {a_file}: {a_file} is a file, not a folder" in line
     assert _nodes(neo4j_driver, neo4j_settings, run_id) == {}
     assert a_file.read_bytes() == b"not a folder"
 
 
 def test_replay_refuses_a_newer_log_before_touching_the_graph(
-    mhbp: MhbpRunner, recorded: Path, graph_env, neo4j_driver, neo4j_settings, run_id: str, tmp_path: Path
+    recorded: Path, graph_env, neo4j_driver, neo4j_settings, run_id: str, tmp_path: Path
 ) -> None:
     header, events = _renamed(recorded, run_id)
     log = fl.newer_version(tmp_path / "newer.mcap", header, events)
-    line = mhbp("replay", "-q", log, env=graph_env).one_error_line()
+    line = run("replay", "-q", log, env=graph_env).one_error_line()
     assert str(log) in line and "joint_states event has schema version 99" in line, line
     assert _nodes(neo4j_driver, neo4j_settings, "replay-" + run_id) == {}
     assert _nodes(neo4j_driver, neo4j_settings, run_id) == {}
 
 
-def test_replay_of_a_truncated_recording_works_and_says_so(mhbp: MhbpRunner, recorded: Path, graph_env, tmp_path: Path) -> None:
+def test_replay_of_a_truncated_recording_works_and_says_so(recorded: Path, graph_env, tmp_path: Path) -> None:
     log = fl.truncated(recorded, tmp_path / "cut.mcap")
     kept = open_log(log).status().count
-    result = mhbp("replay", "-q", log, env=graph_env)
+    result = run("replay", "-q", log, env=graph_env)
     assert result.code == 0, result.out + result.err
     assert "the log is truncated" in result.out and f"all {kept} events equal the log's" in result.out
 
@@ -132,7 +127,7 @@ SERVER_CASES = [("project", s) for s in BAD_SERVERS] + [
 
 @pytest.mark.parametrize(("command", "server"), SERVER_CASES, ids=[f"{c}-{s}".replace(" ", "_") for c, s in SERVER_CASES])
 def test_a_bad_server_is_one_line_and_nothing_is_written(
-    mhbp: MhbpRunner, graph_env, tmp_path: Path, run_id: str, server: str, command: str
+    graph_env, tmp_path: Path, run_id: str, server: str, command: str
 ) -> None:
     change, needles = BAD_SERVERS[server]
     tables = tmp_path / "tables"
@@ -140,19 +135,19 @@ def test_a_bad_server_is_one_line_and_nothing_is_written(
     args = {"project": ["project", "--no-progress", "--tables", tables, log],
             "graph stats": ["graph", "stats", run_id],
             "graph drop": ["graph", "drop", run_id]}[command]
-    result = mhbp(*args, env={**graph_env, **change})
+    result = run(*args, env={**graph_env, **change})
     line = result.one_error_line()
     assert all(n in line for n in needles), line
     assert result.out == ""
     assert not tables.exists(), "the tables are not written when the graph cannot be"
 
 
-def test_replay_with_neo4j_down_is_one_line(mhbp: MhbpRunner, recorded: Path) -> None:
-    line = mhbp("replay", "-q", recorded, env={"NEO4J_URI": DEAD_NEO4J_URI}).one_error_line()
+def test_replay_with_neo4j_down_is_one_line(recorded: Path) -> None:
+    line = run("replay", "-q", recorded, env={"NEO4J_URI": DEAD_NEO4J_URI}).one_error_line()
     assert "no Neo4j answers at " + DEAD_NEO4J_URI in line
 
 
-def test_graph_commands_on_a_run_that_is_not_there(mhbp: MhbpRunner, graph_env, run_id: str) -> None:
+def test_graph_commands_on_a_run_that_is_not_there(graph_env, run_id: str) -> None:
     for command in ("stats", "fingerprint"):
-        line = mhbp("graph", command, run_id, env=graph_env).one_error_line()
+        line = run("graph", command, run_id, env=graph_env).one_error_line()
         assert f"run {run_id!r} is not in the graph" in line

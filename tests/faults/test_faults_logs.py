@@ -3,7 +3,7 @@ foreign or newer log with one ``error:`` line naming the file and the place, exi
 prints nothing on stdout and writes no file; a truncated log is read up to its last whole event
 and said to be truncated. Also ``mhbp log recover`` refusing to overwrite.
 
-Neo4j is pointed at a dead port (see ``tests/faults/fault_cli.py``), so no command here can reach it.
+Neo4j is pointed at a dead port (see ``tests/harness.py``), so no command here can reach it.
 """
 
 from __future__ import annotations
@@ -16,12 +16,7 @@ import pytest
 
 from recorders.reader import open_log
 from tests.faults import fault_logs as fl
-from tests.faults.fault_cli import MhbpRunner, shared_runner
-
-
-@pytest.fixture(scope="module")
-def mhbp() -> MhbpRunner:
-    return shared_runner()
+from tests.harness import run
 
 
 @pytest.fixture(scope="module")
@@ -90,12 +85,12 @@ def _argv(command: str, log: Path, out: Path) -> list[str]:
 
 
 @pytest.mark.parametrize(("command", "fault"), CASES, ids=[f"{c}-{f}".replace(" ", "_") for c, f in CASES])
-def test_a_bad_log_is_one_line_nonzero_and_no_output(mhbp: MhbpRunner, logs: dict[str, Path], tmp_path: Path,
+def test_a_bad_log_is_one_line_nonzero_and_no_output(logs: dict[str, Path], tmp_path: Path,
                                                      command: str, fault: str) -> None:
     log = logs[fault]
     out = tmp_path / "out"
     before = sorted(p.name for p in log.parent.iterdir())
-    result = mhbp(*_argv(command, log, out))
+    result = run(*_argv(command, log, out))
     line = result.one_error_line()
     assert str(log) in line, f"the error names the file: {line}"
     assert re.search(EXPECTED[fault].format(chunk=_second_chunk(logs)), line), line
@@ -115,87 +110,87 @@ def test_the_damage_offset_is_a_chunk_of_the_log(logs: dict[str, Path]) -> None:
     assert diff == [_second_chunk(logs) + fl.CHUNK_CRC_OFFSET]
 
 
-def test_a_truncated_log_is_read_and_said_to_be_truncated(mhbp: MhbpRunner, logs: dict[str, Path], tmp_path: Path) -> None:
+def test_a_truncated_log_is_read_and_said_to_be_truncated(logs: dict[str, Path], tmp_path: Path) -> None:
     log = logs["truncated"]
     kept = open_log(log).status().count
     assert 0 < kept < open_log(logs["good"]).status().count
 
-    info = mhbp("log", "info", log)
+    info = run("log", "info", log)
     assert info.code == 0 and info.err == "", info.err
     assert f"truncated after event {kept - 1}" in info.out
 
-    cat = mhbp("log", "cat", log)
+    cat = run("log", "cat", log)
     assert cat.code == 0 and len(cat.out.splitlines()) == kept
     assert cat.err_lines == [line for line in cat.err_lines if line.startswith("note: ")] and len(cat.err_lines) == 1
     assert f"truncated after event {kept - 1}" in cat.err
 
-    decisions = mhbp("decisions", log)
+    decisions = run("decisions", log)
     assert decisions.code == 0 and "truncated after event" in decisions.err and "Traceback" not in decisions.err
 
     tables = tmp_path / "tables"
-    project = mhbp("project", "--no-neo4j", "--no-progress", "--tables", tables, log)
+    project = run("project", "--no-neo4j", "--no-progress", "--tables", tables, log)
     assert project.code == 0, project.err
     assert "truncated" in project.out and f"projecting up to its last whole event ({kept - 1})" in project.out
     assert (tables / "runs").is_dir()
 
-    report = mhbp("report", "-o", tmp_path / "report", log)
+    report = run("report", "-o", tmp_path / "report", log)
     assert report.code == 0, report.err
     assert f"truncated after event {kept - 1}" in report.err and report.err.startswith("warning: ")
     assert f"the log is truncated after event {kept - 1}" in (tmp_path / "report" / "report.md").read_text()
 
 
-def test_project_into_existing_tables_keeps_them_on_a_bad_log(mhbp: MhbpRunner, logs: dict[str, Path], tmp_path: Path) -> None:
+def test_project_into_existing_tables_keeps_them_on_a_bad_log(logs: dict[str, Path], tmp_path: Path) -> None:
     tables = tmp_path / "tables"
-    assert mhbp("project", "--no-neo4j", "--no-progress", "--tables", tables, logs["good"]).code == 0
+    assert run("project", "--no-neo4j", "--no-progress", "--tables", tables, logs["good"]).code == 0
     files = {p: p.read_bytes() for p in sorted(tables.rglob("*")) if p.is_file()}
     assert files
     for fault in ("newer", "kind", "chunk_crc"):
-        mhbp("project", "--no-neo4j", "--no-progress", "--tables", tables, logs[fault]).one_error_line()
+        run("project", "--no-neo4j", "--no-progress", "--tables", tables, logs[fault]).one_error_line()
     assert {p: p.read_bytes() for p in sorted(tables.rglob("*")) if p.is_file()} == files
 
 
-def test_report_over_an_existing_report_keeps_it_on_a_bad_log(mhbp: MhbpRunner, logs: dict[str, Path], tmp_path: Path) -> None:
+def test_report_over_an_existing_report_keeps_it_on_a_bad_log(logs: dict[str, Path], tmp_path: Path) -> None:
     out = tmp_path / "report"
     out.mkdir()
     (out / "report.md").write_text("the previous report\n")
-    line = mhbp("report", "-o", out, logs["good"], logs["newer"]).one_error_line()
+    line = run("report", "-o", out, logs["good"], logs["newer"]).one_error_line()
     assert str(logs["newer"]) in line
     assert sorted(p.name for p in out.iterdir()) == ["report.md"]
     assert (out / "report.md").read_text() == "the previous report\n"
 
 
-def test_recover_never_overwrites(mhbp: MhbpRunner, logs: dict[str, Path], tmp_path: Path) -> None:
+def test_recover_never_overwrites(logs: dict[str, Path], tmp_path: Path) -> None:
     source = tmp_path / "cut.mcap"
     source.write_bytes(logs["truncated"].read_bytes())
     original = source.read_bytes()
     existing = tmp_path / "existing.mcap"
     existing.write_bytes(b"someone's file")
 
-    line = mhbp("log", "recover", source, existing).one_error_line()
+    line = run("log", "recover", source, existing).one_error_line()
     assert str(existing) in line and "--force" in line
     assert existing.read_bytes() == b"someone's file"
 
-    line = mhbp("log", "recover", source, source).one_error_line()
+    line = run("log", "recover", source, source).one_error_line()
     assert "overwrite the input" in line
-    line = mhbp("log", "recover", source, tmp_path / "." / "cut.mcap").one_error_line()
+    line = run("log", "recover", source, tmp_path / "." / "cut.mcap").one_error_line()
     assert "overwrite the input" in line, "the same file by another spelling"
     assert source.read_bytes() == original
 
-    line = mhbp("log", "recover", source, tmp_path, "--force").one_error_line()
+    line = run("log", "recover", source, tmp_path, "--force").one_error_line()
     assert "not a regular file" in line
-    line = mhbp("log", "recover", source, tmp_path / "no-such-folder" / "x.mcap").one_error_line()
+    line = run("log", "recover", source, tmp_path / "no-such-folder" / "x.mcap").one_error_line()
     assert "does not exist" in line
-    line = mhbp("log", "recover", logs["garbage"], tmp_path / "from-garbage.mcap").one_error_line()
+    line = run("log", "recover", logs["garbage"], tmp_path / "from-garbage.mcap").one_error_line()
     assert "bad magic" in line
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cut.mcap", "existing.mcap"], "no temporary file left"
 
-    ok = mhbp("log", "recover", source, existing, "--force")
+    ok = run("log", "recover", source, existing, "--force")
     assert ok.code == 0, ok.err
     assert open_log(existing).status().complete
     assert open_log(existing).status().count == open_log(source).status().count
 
 
-def test_an_output_path_that_is_a_file_or_unwritable(mhbp: MhbpRunner, logs: dict[str, Path], tmp_path: Path) -> None:
+def test_an_output_path_that_is_a_file_or_unwritable(logs: dict[str, Path], tmp_path: Path) -> None:
     a_file = tmp_path / "notes.txt"
     a_file.write_text("keep me\n")
     for args, needle in [
@@ -204,7 +199,7 @@ def test_an_output_path_that_is_a_file_or_unwritable(mhbp: MhbpRunner, logs: dic
         (["project", "--no-neo4j", "--no-progress", "--tables", a_file, logs["good"]], f"--tables {a_file}: {a_file} is a file"),
         (["log", "recover", logs["truncated"], "/proc/recovered.mcap"], "/proc: cannot write the output there"),
     ]:
-        result = mhbp(*args)
+        result = run(*args)
         assert needle in result.one_error_line()
         assert result.out == ""
     assert a_file.read_text() == "keep me\n"

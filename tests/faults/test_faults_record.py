@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.faults.fault_cli import MhbpRunner, neo4j_env, shared_runner
+from tests.harness import neo4j_env, run
 
 pytestmark = pytest.mark.mujoco  # mhbp record in child processes
 
@@ -70,11 +70,6 @@ AT_SETUP = {
 }
 
 
-@pytest.fixture(scope="module")
-def mhbp() -> MhbpRunner:
-    return shared_runner()
-
-
 @pytest.fixture()
 def work(tmp_path: Path) -> Path:
     for name, text in FILES.items():
@@ -83,11 +78,11 @@ def work(tmp_path: Path) -> Path:
     return tmp_path
 
 
-def _refused(mhbp: MhbpRunner, work: Path, args: list[str], needles: list[str], env: dict | None = None) -> str:
+def _refused(work: Path, args: list[str], needles: list[str], env: dict | None = None) -> str:
     before = {p.name: p.read_bytes() for p in work.iterdir()}
     extra = [] if "-o" in args else ["-o", "previous.mcap"]
     extra += [] if "--sim-seconds" in args else ["--sim-seconds", "1"]
-    result = mhbp("record", *args, *extra, "-q", cwd=work, env=env)
+    result = run("record", *args, *extra, "-q", cwd=work, env=env)
     line = result.one_error_line()
     for needle in needles:
         assert needle in line, f"{needle!r} not in: {line}"
@@ -98,23 +93,23 @@ def _refused(mhbp: MhbpRunner, work: Path, args: list[str], needles: list[str], 
 
 
 @pytest.mark.parametrize("case", list(BEFORE_NEO4J))
-def test_refused_before_anything_is_written(mhbp: MhbpRunner, work: Path, case: str) -> None:
+def test_refused_before_anything_is_written(work: Path, case: str) -> None:
     args, needles = BEFORE_NEO4J[case]
-    line = _refused(mhbp, work, args, needles)
+    line = _refused(work, args, needles)
     assert "Neo4j" not in line, "refused before Neo4j is needed"
 
 
 @pytest.mark.parametrize("case", list(AT_SETUP))
-def test_refused_at_setup_leaves_no_partial(mhbp: MhbpRunner, work: Path, case: str, neo4j_settings) -> None:
+def test_refused_at_setup_leaves_no_partial(work: Path, case: str, neo4j_settings) -> None:
     args, needles = AT_SETUP[case]
-    _refused(mhbp, work, args, needles, env=neo4j_env(neo4j_settings))
+    _refused(work, args, needles, env=neo4j_env(neo4j_settings))
 
 
-def test_neo4j_down_is_one_line_and_no_log(mhbp: MhbpRunner, work: Path) -> None:
-    line = _refused(mhbp, work, ["baseline"], ["no Neo4j answers at bolt://127.0.0.1:", "mhbp db start"])
+def test_neo4j_down_is_one_line_and_no_log(work: Path) -> None:
+    line = _refused(work, ["baseline"], ["no Neo4j answers at bolt://127.0.0.1:", "mhbp db start"])
     assert "Connection refused" in line
 
 
-def test_wrong_neo4j_password_is_one_line_and_no_log(mhbp: MhbpRunner, work: Path, neo4j_settings) -> None:
+def test_wrong_neo4j_password_is_one_line_and_no_log(work: Path, neo4j_settings) -> None:
     env = {**neo4j_env(neo4j_settings), "NEO4J_PASSWORD": "not-the-password"}
-    _refused(mhbp, work, ["baseline"], ["refused the credentials of user", "NEO4J_PASSWORD"], env=env)
+    _refused(work, ["baseline"], ["refused the credentials of user", "NEO4J_PASSWORD"], env=env)

@@ -13,10 +13,7 @@ from __future__ import annotations
 
 import json
 import os
-import signal
 import socket
-import subprocess
-import time
 from pathlib import Path
 
 import pytest
@@ -26,12 +23,7 @@ from mhbp.errors import MhbpError
 from projections.fingerprint import graph_drop
 from recorders.events import FeedbackGiven, InputRejected
 from recorders.reader import open_log, read_events
-from tests.faults.fault_cli import CONSOLE_SCRIPT, MhbpRunner, base_env, neo4j_env, shared_runner
-
-
-@pytest.fixture(scope="module")
-def mhbp() -> MhbpRunner:
-    return shared_runner()
+from tests.harness import neo4j_env, run, spawn
 
 
 def _announce(home: Path) -> Path:
@@ -48,8 +40,8 @@ def _announce(home: Path) -> Path:
         (["reward", "1e999"], "must be a finite number"),
     ],
 )
-def test_tutor_with_no_recording_or_a_bad_number(mhbp: MhbpRunner, tmp_path: Path, args: list[str], needle: str) -> None:
-    result = mhbp("tutor", *args, env={"XDG_DATA_HOME": str(tmp_path)})
+def test_tutor_with_no_recording_or_a_bad_number(tmp_path: Path, args: list[str], needle: str) -> None:
+    result = run("tutor", *args, env={"XDG_DATA_HOME": str(tmp_path)})
     line = result.one_error_line()
     assert needle in line, line
     if "listening" in needle:
@@ -57,17 +49,17 @@ def test_tutor_with_no_recording_or_a_bad_number(mhbp: MhbpRunner, tmp_path: Pat
     assert not (tmp_path / "mhbp").exists(), "the client creates nothing"
 
 
-def test_tutor_with_a_stale_or_broken_announce_file(mhbp: MhbpRunner, tmp_path: Path) -> None:
+def test_tutor_with_a_stale_or_broken_announce_file(tmp_path: Path) -> None:
     announce = _announce(tmp_path)
     announce.parent.mkdir(parents=True)
     with socket.socket() as sock:  # a port that was just free: the recording that wrote the file is gone
         sock.bind(("127.0.0.1", 0))
         port = sock.getsockname()[1]
     announce.write_text(json.dumps({"run_id": "gone-run", "host": "127.0.0.1", "port": port, "token": "t"}))
-    line = mhbp("tutor", "reward", "5", env={"XDG_DATA_HOME": str(tmp_path)}).one_error_line()
+    line = run("tutor", "reward", "5", env={"XDG_DATA_HOME": str(tmp_path)}).one_error_line()
     assert f"127.0.0.1:{port} (run gone-run) does not answer" in line
     announce.write_text("{half a json")
-    line = mhbp("tutor", "reward", "5", env={"XDG_DATA_HOME": str(tmp_path)}).one_error_line()
+    line = run("tutor", "reward", "5", env={"XDG_DATA_HOME": str(tmp_path)}).one_error_line()
     assert f"cannot read the tutor file {announce}" in line
 
 
@@ -83,59 +75,51 @@ def _raw(port: int, data: bytes) -> dict:
 
 @pytest.mark.mujoco  # a real recording in a child process
 def test_a_recording_survives_bad_tutor_messages_and_logs_them(
-    mhbp: MhbpRunner, tmp_path: Path, neo4j_settings, neo4j_driver
+    tmp_path: Path, neo4j_settings, neo4j_driver
 ) -> None:
     home, out = tmp_path / "home", tmp_path / "tutored.mcap"
-    env = {**base_env(), **neo4j_env(neo4j_settings), "XDG_DATA_HOME": str(home)}
-    record = subprocess.Popen(
-        [str(CONSOLE_SCRIPT), "record", "baseline", "--tutor", "human", "--realtime", "--sim-seconds", "300",
-         "--seed", "4242", "-q", "-o", str(out)],
-        cwd=tmp_path, env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )
+    announce, partial = _announce(home), tmp_path / "tutored.mcap.partial"
     run_id = None
-    try:
-        announce = _announce(home)
-        for _ in range(600):  # the recording announces itself once its socket listens (imports take a while)
-            if announce.exists() or record.poll() is not None:
-                break
-            time.sleep(0.1)
-        assert announce.exists(), record.communicate(timeout=60)
-        info = json.loads(announce.read_text())
-        run_id, port = info["run_id"], info["port"]
-        tutor_env = {"XDG_DATA_HOME": str(home)}
 
-        sent = mhbp("tutor", "reward", "+10", "--note", "good arm", env=tutor_env)
-        assert sent.code == 0 and f"sent +10 to run {run_id}" in sent.out, sent.err
-        too_big = mhbp("tutor", "reward", "5000", env=tutor_env).one_error_line()
-        assert "the recording refused the message: malformed message: 'value' must be finite and within ±1000" in too_big
-        long_note = mhbp("tutor", "penalty", "1", "--note", "x" * 300, env=tutor_env).one_error_line()
-        assert "'note' must be printable text of at most 200 chars" in long_note
-        # one byte over the cap (the recorder reads no further, so a bigger message would be reset unanswered)
-        assert "oversized" in _raw(port, b"y" * (MAX_MESSAGE_BYTES + 1))["error"]
-        assert "unauthenticated" in _raw(port, json.dumps({"token": "guess", "type": "reward", "value": 1}).encode())["error"]
-        assert "not JSON" in _raw(port, b"__import__('os').system('true')\n")["error"]
-        assert record.poll() is None, "the recording is still running after the bad messages"
+    def logged(kind: str) -> int:
+        """How many ``kind`` events are in the partial log's flushed chunks so far."""
+        try:
+            return open_log(partial).status().kinds.get(kind, 0)
+        except MhbpError:  # not yet a first whole chunk
+            return 0
 
-        partial = tmp_path / "tutored.mcap.partial"
-        for _ in range(300):  # until all six inputs are in the log's flushed chunks (1 s of simulation each)
-            try:
-                kinds = open_log(partial).status().kinds
-            except MhbpError:  # not yet a first whole chunk
-                kinds = {}
-            if kinds.get("input_rejected", 0) == 5 and kinds.get("feedback_given", 0) >= 1:
-                break
-            time.sleep(0.1)
-        record.send_signal(signal.SIGINT)  # Ctrl-C: the run ends cleanly with a complete log
-        stdout, stderr = record.communicate(timeout=120)
-        assert record.returncode == 130, stderr
-        assert "Traceback" not in stderr
-        assert "rejected 5 tutor message(s)" in stdout
-    finally:
-        if record.poll() is None:
-            record.kill()
-            record.wait()
-        if run_id is not None:
-            graph_drop(neo4j_driver, neo4j_settings.database, run_id)
+    with spawn("record", "baseline", "--tutor", "human", "--realtime", "--sim-seconds", "300", "--seed", "4242",
+               "-q", "-o", out, cwd=tmp_path, env={**neo4j_env(neo4j_settings), "XDG_DATA_HOME": str(home)}) as record:
+        try:
+            record.wait_for(announce.exists, "announce file (written once the tutor socket listens)")
+            info = json.loads(announce.read_text())
+            run_id, port = info["run_id"], info["port"]
+            tutor_env = {"XDG_DATA_HOME": str(home)}
+
+            sent = run("tutor", "reward", "+10", "--note", "good arm", env=tutor_env)
+            assert sent.code == 0 and f"sent +10 to run {run_id}" in sent.out, sent.err
+            too_big = run("tutor", "reward", "5000", env=tutor_env).one_error_line()
+            assert "the recording refused the message: malformed message: 'value' must be finite and within ±1000" in too_big
+            long_note = run("tutor", "penalty", "1", "--note", "x" * 300, env=tutor_env).one_error_line()
+            assert "'note' must be printable text of at most 200 chars" in long_note
+            # one byte over the cap (the recorder reads no further, so a bigger message would be reset unanswered)
+            assert "oversized" in _raw(port, b"y" * (MAX_MESSAGE_BYTES + 1))["error"]
+            assert "unauthenticated" in _raw(port, json.dumps({"token": "guess", "type": "reward", "value": 1}).encode())["error"]
+            assert "not JSON" in _raw(port, b"__import__('os').system('true')\n")["error"]
+            assert record.proc.poll() is None, "the recording is still running after the bad messages"
+
+            record.wait_for(lambda: logged("input_rejected") == 5 and logged("feedback_given") >= 1,
+                            "five InputRejected and the reward in the log (chunks flush each simulated second)")
+            record.interrupt()  # Ctrl-C: the run ends cleanly with a complete log
+            done = record.finish()
+        finally:
+            if run_id is not None:
+                record.kill()
+                record.finish()
+                graph_drop(neo4j_driver, neo4j_settings.database, run_id)
+    assert done.code == 130, done.err
+    assert "Traceback" not in done.err
+    assert "rejected 5 tutor message(s)" in done.out
 
     events, status = read_events(out)
     assert status.complete and status.ended == "interrupted"

@@ -15,11 +15,10 @@ from dataclasses import replace
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
 from mhbp import paths
 from mhbp.graphdb import server as neo4j_server
-from mhbp.cli.app import app
+from tests.harness import invoke
 from mhbp.errors import Neo4jUnavailableError, ServerError
 from mhbp.graphdb.connect import Neo4jSettings, open_driver
 from mhbp.graphdb.server import ServerConfig
@@ -135,8 +134,8 @@ def test_second_start_says_it_is_running(server: ServerConfig) -> None:
 
 
 def test_cli_status_shows_uri_version_pid_and_data(server: ServerConfig) -> None:
-    result = CliRunner().invoke(app, ["db", "status"], env=_env(server))
-    assert result.exit_code == 0, result.output
+    result = invoke("db", "status", env=_env(server))
+    assert result.code == 0, result.output
     assert f"bolt://127.0.0.1:{server.bolt_port}" in result.output
     assert neo4j_server.NEO4J_VERSION in result.output
     assert str(neo4j_server.server_status(server).pid) in result.output
@@ -156,8 +155,8 @@ def test_port_already_taken(tmp_path: Path) -> None:
         holder.listen()
         with pytest.raises(ServerError, match=f"port {cfg.bolt_port} on 127.0.0.1 is already taken"):
             neo4j_server.start_server(cfg, progress=lambda _m: None)
-        result = CliRunner().invoke(app, ["db", "start"], env=_env(cfg))
-    assert result.exit_code != 0
+        result = invoke("db", "start", env=_env(cfg))
+    assert result.code != 0
     assert f"port {cfg.bolt_port}" in result.output
     assert not cfg.state_file.exists()
 
@@ -201,18 +200,18 @@ def test_stop_then_reset(server: ServerConfig) -> None:
     assert not st.running
     assert not Path(f"/proc/{pid}").exists() or "CommunityEntryPoint" not in Path(f"/proc/{pid}/cmdline").read_text(errors="replace")
     assert neo4j_server.stop_server(server) == "Neo4j is not running."
-    refused = CliRunner().invoke(app, ["db", "reset"], env=_env(server), input="n\n")
-    assert refused.exit_code != 0
+    refused = invoke("db", "reset", env=_env(server), input="n\n")
+    assert refused.code != 0
     assert "Delete every graph in" in refused.output
     assert server.data_dir.is_dir() and server.password_file.is_file()
-    result = CliRunner().invoke(app, ["db", "reset", "--yes"], env=_env(server))
-    assert result.exit_code == 0, result.output
+    result = invoke("db", "reset", "--yes", env=_env(server))
+    assert result.code == 0, result.output
     assert not server.data_dir.exists() and not server.password_file.exists()
 
 
 def test_bad_port_variable(tmp_path: Path) -> None:
     env = {"XDG_DATA_HOME": str(tmp_path), "MHBP_BOLT_PORT": "bolt", "MHBP_HTTP_PORT": str(_free_port())}
-    result = CliRunner().invoke(app, ["db", "start"], env=env)
-    assert result.exit_code != 0
+    result = invoke("db", "start", env=env)
+    assert result.code != 0
     assert "MHBP_BOLT_PORT='bolt' is not a TCP port" in result.output
     assert not (tmp_path / "mhbp").exists()

@@ -3,13 +3,11 @@
 from __future__ import annotations
 
 import pytest
-from typer.testing import CliRunner
 
-from mhbp.cli.app import app
+from tests.harness import invoke
 from tests.factories import synthetic as _synthetic
 from projections.fingerprint import graph_drop, graph_fingerprint
 
-runner = CliRunner()
 
 
 @pytest.fixture()
@@ -19,27 +17,27 @@ def cleanup(neo4j_driver, neo4j_settings, run_id):  # noqa: ANN001, ANN201
 
 
 def _mhbp(*args: str):  # noqa: ANN202
-    return runner.invoke(app, list(args))
+    return invoke(*args)
 
 
 def test_project_prints_what_it_wrote_then_nothing_to_do(tmp_path, run_id, neo4j_driver, neo4j_settings, cleanup) -> None:
     log = _synthetic.write_log(tmp_path / "r.mcap", _synthetic.events(run_id, 800, seed=3, created_rel=True))
     first = _mhbp("project", str(log), "--tables", str(tmp_path / "t"), "--no-progress")
-    assert first.exit_code == 0, first.output
+    assert first.code == 0, first.output
     assert "applied events 0..799 (800 events)" in first.output and "(+" in first.output
     assert ":Perception" in first.output and "[:CREATED]" in first.output and "perceptions" in first.output
     assert (tmp_path / "t" / "perceptions" / f"{run_id}.parquet").is_file()
     fp = graph_fingerprint(neo4j_driver, neo4j_settings.database, run_id)
     second = _mhbp("project", str(log), "--tables", str(tmp_path / "t"), "--no-progress")
-    assert second.exit_code == 0 and "already projected up to event 799: nothing to do" in second.output
+    assert second.code == 0 and "already projected up to event 799: nothing to do" in second.output
     shown = _mhbp("graph", "fingerprint", run_id)
-    assert shown.exit_code == 0 and shown.output.strip() == fp
+    assert shown.code == 0 and shown.output.strip() == fp
     stats = _mhbp("graph", "stats", run_id)
-    assert stats.exit_code == 0 and ":Action" in stats.output and "[:SEQUENCE]" in stats.output
+    assert stats.code == 0 and ":Action" in stats.output and "[:SEQUENCE]" in stats.output
     dropped = _mhbp("graph", "drop", run_id)
-    assert dropped.exit_code == 0 and "deleted" in dropped.output
+    assert dropped.code == 0 and "deleted" in dropped.output
     gone = _mhbp("graph", "stats", run_id)
-    assert gone.exit_code != 0 and "not in the graph" in gone.output
+    assert gone.code != 0 and "not in the graph" in gone.output
 
 
 def test_project_a_truncated_log_says_so(tmp_path, run_id, cleanup) -> None:
@@ -47,7 +45,7 @@ def test_project_a_truncated_log_says_so(tmp_path, run_id, cleanup) -> None:
     cut = tmp_path / "cut.mcap"
     cut.write_bytes(whole.read_bytes()[: whole.stat().st_size // 2])
     result = _mhbp("project", str(cut), "--no-progress")
-    assert result.exit_code == 0, result.output
+    assert result.code == 0, result.output
     assert "truncated after event" in result.output and "projecting up to its last whole event" in result.output
 
 
@@ -56,7 +54,7 @@ def test_project_refuses_a_newer_schema_and_writes_nothing(tmp_path, run_id, neo
     next(stream)
     log = _synthetic.write_log(tmp_path / "f.mcap", iter([_synthetic.header(run_id, schema_version=42), *stream]))
     result = _mhbp("project", str(log), "--tables", str(tmp_path / "t"), "--no-progress")
-    assert result.exit_code != 0
+    assert result.code != 0
     assert "schema version 42" in result.output
     assert not (tmp_path / "t").exists()
     assert graph_drop(neo4j_driver, neo4j_settings.database, run_id) == 0
@@ -65,4 +63,4 @@ def test_project_refuses_a_newer_schema_and_writes_nothing(tmp_path, run_id, neo
 def test_project_needs_a_target(tmp_path, run_id) -> None:
     log = _synthetic.write_log(tmp_path / "r.mcap", _synthetic.events(run_id, 50, seed=3))
     result = _mhbp("project", str(log), "--no-neo4j", "--no-progress")
-    assert result.exit_code != 0 and "--tables DIR" in result.output
+    assert result.code != 0 and "--tables DIR" in result.output

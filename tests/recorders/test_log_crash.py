@@ -1,7 +1,8 @@
 """A writer killed with SIGKILL leaves a readable prefix; ``mhbp log recover`` makes it complete.
 
-The writer runs in a real subprocess and is killed for real, either while it sleeps with an
-open (unflushed) chunk, or while it is busy writing as fast as it can.
+The writer runs in a real subprocess and is killed for real, either while it waits with an
+open (unflushed) chunk, or while it is busy writing as fast as it can, right after it reports an
+event drawn from a seeded generator. The kill follows what the child reports, never a fixed time.
 """
 
 from __future__ import annotations
@@ -15,32 +16,32 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
 from tests.cli.test_log_cli import log_cli
 from mhbp.errors import LogError
 from tests.factories.samples import sample_header, sample_run
 from recorders.reader import open_log, read_events
 from recorders.recovery import recover
+from tests.harness import invoke
 
 CHILD = textwrap.dedent(
     """
-    import sys, time
+    import sys
     from pathlib import Path
     import numpy as np
     from tests.factories.samples import sample_header, sample_run
     from recorders.writer import LogWriter
 
-    mode, path, seconds = sys.argv[1], Path(sys.argv[2]), float(sys.argv[3])
+    mode, path, seconds, report_at = sys.argv[1], Path(sys.argv[2]), float(sys.argv[3]), int(sys.argv[4])
     writer = LogWriter(path, sample_header(seed=11), flush_seconds=1.0)
     last = 0
     for n, event in enumerate(sample_run(seconds, np.random.default_rng(11))):
         writer.write(event)
         last = event.t_ns
-        if mode == "busy" and n == 2000:
-            print("busy", flush=True)
+        if mode == "busy" and n == report_at:
+            print("busy", flush=True)  # and keep writing: the parent kills us somewhere after this event
     print(last, flush=True)
-    time.sleep(120)  # never reached the end: the parent kills us first
+    sys.stdin.read()  # wait for the kill with the chunk still open (the parent never writes; EOF if it dies)
     """
 )
 
@@ -49,13 +50,13 @@ def _expected(seconds: float) -> list:
     return [sample_header(seed=11), *sample_run(seconds, np.random.default_rng(11))]
 
 
-def _run_and_kill(tmp_path: Path, mode: str, seconds: float) -> tuple[Path, str]:
+def _run_and_kill(tmp_path: Path, mode: str, seconds: float, report_at: int = -1) -> tuple[Path, str]:
     path = tmp_path / f"{mode}.mcap"
     script = tmp_path / "child.py"
     script.write_text(CHILD)
     child = subprocess.Popen(
-        [sys.executable, str(script), mode, str(path), str(seconds)],
-        stdout=subprocess.PIPE, text=True, cwd=Path(__file__).resolve().parents[2],
+        [sys.executable, str(script), mode, str(path), str(seconds), str(report_at)],
+        stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, cwd=Path(__file__).resolve().parents[2],
     )
     try:
         line = child.stdout.readline().strip()  # the child has written what it says
@@ -66,6 +67,7 @@ def _run_and_kill(tmp_path: Path, mode: str, seconds: float) -> tuple[Path, str]
         if child.poll() is None:
             child.kill()
             child.wait()
+        child.stdin.close()
         child.stdout.close()
     assert child.returncode == -signal.SIGKILL
     return path, line
@@ -85,13 +87,14 @@ def test_killed_while_holding_an_open_chunk_loses_at_most_flush_seconds(tmp_path
     assert f"truncated after event {kept - 1} at t={events[-1].t_ns / 1e9:.3f} s" in status.message
     assert status.count == kept and status.last_t_ns == events[-1].t_ns
 
-    result = CliRunner().invoke(log_cli(), ["log", "info", str(path)])
-    assert result.exit_code == 0, result.output
+    result = invoke("log", "info", str(path), app=log_cli())
+    assert result.code == 0, result.output
     assert "truncated" in result.output and f"{kept} events kept" in result.output
 
 
 def test_killed_while_busy_writing_leaves_a_readable_prefix(tmp_path: Path) -> None:
-    path, line = _run_and_kill(tmp_path, "busy", 100_000.0)
+    report_at = int(np.random.default_rng(20261215).integers(500, 20_000))
+    path, line = _run_and_kill(tmp_path, "busy", 100_000.0, report_at)
     assert line == "busy"
     status = open_log(path).status()
     assert not status.complete and status.count > 1
@@ -104,8 +107,8 @@ def test_recover_rewrites_a_truncated_log_as_a_complete_one(tmp_path: Path) -> N
     path, _ = _run_and_kill(tmp_path, "sleep", 12.0)
     truncated, before = read_events(path)
     out = tmp_path / "fixed.mcap"
-    result = CliRunner().invoke(log_cli(), ["log", "recover", str(path), str(out)])
-    assert result.exit_code == 0, result.output
+    result = invoke("log", "recover", str(path), str(out), app=log_cli())
+    assert result.code == 0, result.output
     assert "wrote:" in result.output and "complete" in result.output
     events, after = read_events(out)
     assert after.complete and not before.complete
@@ -113,12 +116,12 @@ def test_recover_rewrites_a_truncated_log_as_a_complete_one(tmp_path: Path) -> N
     assert open_log(out).metadata["mhbp.recovery"]["events"] == str(before.count)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["child.py", "fixed.mcap", "sleep.mcap"]  # no temp left
 
-    again = CliRunner().invoke(log_cli(), ["log", "recover", str(path), str(out)])
-    assert again.exit_code != 0 and "exists; pass --force" in again.output
-    forced = CliRunner().invoke(log_cli(), ["log", "recover", str(path), str(out), "--force"])
-    assert forced.exit_code == 0, forced.output
-    same = CliRunner().invoke(log_cli(), ["log", "recover", str(path), str(path), "--force"])
-    assert same.exit_code != 0 and "would overwrite the input" in same.output
+    again = invoke("log", "recover", str(path), str(out), app=log_cli())
+    assert again.code != 0 and "exists; pass --force" in again.output
+    forced = invoke("log", "recover", str(path), str(out), "--force", app=log_cli())
+    assert forced.code == 0, forced.output
+    same = invoke("log", "recover", str(path), str(path), "--force", app=log_cli())
+    assert same.code != 0 and "would overwrite the input" in same.output
     assert read_events(path)[0] == truncated  # the input is untouched
 
 

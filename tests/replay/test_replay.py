@@ -4,10 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
 import socket
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -20,8 +17,7 @@ from projections.fingerprint import graph_drop, graph_stats
 from recorders.events import DecisionMade, FeedbackGiven, InputRejected, JointStates, PerceptionRecorded, RunEnded
 from recorders.reader import open_log, read_events
 from tests.factories.replay_logs import rewrite
-
-MHBP = [str(Path(sys.executable).with_name("mhbp"))]
+from tests.harness import run
 
 
 @pytest.fixture(scope="module")
@@ -67,27 +63,26 @@ def test_altered_perception_value_is_named(short_log, tmp_path, neo4j_driver, ne
     assert result.compared == k, "the replay stopped at the divergence"
 
 
-def test_cli_exit_codes_and_output(short_log, tmp_path) -> None:
-    env = dict(os.environ)
-    ok = subprocess.run([*MHBP, "replay", str(short_log)], capture_output=True, text=True, env=env, timeout=300)
-    assert ok.returncode == 0, ok.stderr
-    assert "DecisionEngine - Created a new State node with id=" in ok.stdout
-    assert "number of similar states found:" in ok.stdout
+def test_cli_exit_codes_and_output(short_log, tmp_path, neo4j_env) -> None:
+    ok = run("replay", short_log, env=neo4j_env)
+    assert ok.code == 0, ok.err
+    assert "DecisionEngine - Created a new State node with id=" in ok.out
+    assert "number of similar states found:" in ok.out
     for word in ("cycles", "decided", "brainstormed", "babbled", "perceived", "similar", "best paths", "rewards", "pain", "match"):
-        assert word in ok.stdout, word
+        assert word in ok.out, word
 
     events, _ = read_events(short_log)
     k = next(i for i, e in enumerate(events) if isinstance(e, JointStates) and e.t_ns >= 3 * 10**9)
     joint = sorted(events[k].positions)[0]
     bad = tmp_path / "bad.mcap"
     rewrite(short_log, bad, event=(k, lambda e: dataclasses.replace(e, positions={**e.positions, joint: e.positions[joint] + 0.5})))
-    diverged = subprocess.run([*MHBP, "replay", "--quiet", str(bad)], capture_output=True, text=True, env=env, timeout=300)
-    assert diverged.returncode == 1
-    assert f"diverged at event {k} (joint_states), field positions.{joint}" in diverged.stderr
-    assert "DecisionEngine -" not in diverged.stdout, "--quiet prints no Decision Engine log"
+    diverged = run("replay", "--quiet", bad, env=neo4j_env)
+    assert diverged.code == 1
+    assert f"diverged at event {k} (joint_states), field positions.{joint}" in diverged.err
+    assert "DecisionEngine -" not in diverged.out, "--quiet prints no Decision Engine log"
 
 
-def test_body_hash_and_version_mismatch_refused_before_replaying(short_log, tmp_path, neo4j_driver, neo4j_settings) -> None:
+def test_body_hash_and_version_mismatch_refused_before_replaying(short_log, tmp_path, neo4j_driver, neo4j_settings, neo4j_env) -> None:
     steps: list[int] = []
     body = tmp_path / "body.mcap"
     rewrite(short_log, body, header=lambda h: dataclasses.replace(h, body_sha256="0" * 64))
@@ -99,9 +94,9 @@ def test_body_hash_and_version_mismatch_refused_before_replaying(short_log, tmp_
     with pytest.raises(ReplayMismatchError, match=r"mujoco: the log was recorded with 0\.0\.1"):
         _replay(versions, neo4j_driver, neo4j_settings, on_step=lambda s: steps.append(s.sim_ns))
     assert steps == [], "nothing was simulated"
-    cli = subprocess.run([*MHBP, "replay", "-q", str(body)], capture_output=True, text=True, timeout=300)
-    assert cli.returncode == 1 and cli.stderr.count("\n") == 1 and "SHA-256" in cli.stderr
-    assert "events" not in cli.stdout, "no summary for a refused replay"
+    cli = run("replay", "-q", body, env=neo4j_env)
+    assert cli.code == 1 and cli.err.count("\n") == 1 and "SHA-256" in cli.err
+    assert "events" not in cli.out, "no summary for a refused replay"
 
 
 def test_altered_config_diverges_at_the_header(short_log, tmp_path, neo4j_driver, neo4j_settings) -> None:

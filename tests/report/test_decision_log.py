@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import typer
-from typer.testing import CliRunner
 
 from mhbp.cli import decisions as cli_decisions
 from mhbp.report.decision_log import Summary, decision_lines, sim_time
 from recorders.events import CandidatePath, DecisionMade, MacroActionCreated, MicroCall, StateCreated
+from tests.harness import invoke
 
 
 def _cycle(t_ns: int, state: int, outcome: str, candidates=(), similar=(), chosen=None, reason="r"):
@@ -74,14 +74,14 @@ def _app() -> typer.Typer:
 
 
 def test_cli_missing_log_is_one_clear_error(tmp_path):
-    result = CliRunner().invoke(_app(), ["decisions", str(tmp_path / "nope.mcap")])
-    assert result.exit_code != 0
+    result = invoke("decisions", str(tmp_path / "nope.mcap"), app=_app())
+    assert result.code != 0
     assert "no log file" in str(result.exception) or "no log file" in result.output
 
 
 def test_cli_help_explains_the_command():
-    result = CliRunner().invoke(_app(), ["decisions", "--help"])
-    assert result.exit_code == 0 and "Decision Engine" in result.output and "--cycles" in result.output
+    result = invoke("decisions", "--help", app=_app())
+    assert result.code == 0 and "Decision Engine" in result.output and "--cycles" in result.output
 
 
 def test_cli_prints_a_recorded_log(tmp_path):
@@ -97,8 +97,8 @@ def test_cli_prints_a_recorded_log(tmp_path):
         for event in events + _cycle(2_500_000_000, 9, "nothing"):
             writer.write(event)
         writer.close(RunEnded(t_ns=3_000_000_000, reason="completed"))
-    result = CliRunner().invoke(_app(), ["decisions", str(path), "--cycles", "1"])
-    assert result.exit_code == 0, result.output
+    result = invoke("decisions", str(path), "--cycles", "1", app=_app())
+    assert result.code == 0, result.output
     lines = result.output.splitlines()
     assert lines[0] == "t=1.500s - DecisionEngine - Created a new State node with id=7"
     assert "t=1.500s - DecisionEngine - processed path number 1 starting in state 3; path(policy)Value = -5.0" in lines

@@ -8,13 +8,13 @@ from collections import Counter
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
 from mhbp.errors import MhbpError
 from mhbp.config.experiments import load_config
 from mhbp.report.write import write_report
 from recorders.events import DecisionMade, FeedbackGiven, MicroActionExecuted
 from tests.factories.report_runs import run_events, write_log
+from tests.harness import invoke
 
 RUNS = (("experiment-04", 3, 30), ("experiment-09", 5, 40))
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -131,11 +131,9 @@ def test_bad_input_leaves_no_partial_report(logs, tmp_path: Path) -> None:
 
 
 def test_cli_writes_the_report(logs, tmp_path: Path) -> None:
-    from mhbp.cli.app import app
-
     path = logs["experiment-09"][0]
-    result = CliRunner().invoke(app, ["report", str(path), "-o", str(tmp_path / "r")])
-    assert result.exit_code == 0, result.output
+    result = invoke("report", str(path), "-o", str(tmp_path / "r"))
+    assert result.code == 0, result.output
     assert "report on 1 run(s)" in result.output
     rows = list(csv.DictReader((tmp_path / "r" / "report.csv").open()))
     assert [r["experiment"] for r in rows] == ["experiment-09"]

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import socket
 import stat
-import time
 
 import pytest
 
@@ -72,12 +71,8 @@ def test_server_accepts_rewards_and_rejects_bad_input(tmp_path) -> None:
         with socket.create_connection(("127.0.0.1", server.port)) as conn:
             conn.sendall(b"y" * 10_000)
             assert b"oversized" in conn.recv(1000)
-        items: list = []
-        for _ in range(50):
-            items += server.poll(0)
-            if len(items) == 3:
-                break
-            time.sleep(0.05)
+        items = server.poll(0)  # the server queues a message before it answers, and every answer is in
+        assert len(items) == 3, items
         assert items[0] == TutorReward(10.0, "good")
         assert [type(i) for i in items[1:]] == [TutorRejected, TutorRejected]
     assert not announce.exists(), "the announce file goes away with the server"
@@ -122,12 +117,7 @@ def test_server_survives_random_bytes_and_still_serves(tmp_path) -> None:
                 conn.shutdown(socket.SHUT_WR)
                 conn.recv(1000)
         assert send_reward(3.0, announce=announce)["ok"]
-        items: list = []
-        for _ in range(50):
-            items += server.poll(0)
-            if len(items) == len(blobs) + 1:
-                break
-            time.sleep(0.05)
+        items = server.poll(0)  # each message was queued before its answer came back
     assert len(items) == len(blobs) + 1, "one item per message, none lost"
     assert all(isinstance(i, TutorRejected) for i in items[:-1])
     assert items[-1] == TutorReward(3.0, "")
