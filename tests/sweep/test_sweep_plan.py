@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
-from pathlib import Path
-
 import pytest
+
 from mhbp.config import overrides
 from mhbp.errors import ConfigError
 from mhbp.sweep.tasks import parse_seeds, plan_sweep
+from tests.harness import run
 
 
 def test_seeds_ranges_and_lists() -> None:
@@ -73,11 +71,9 @@ def test_a_human_tutor_is_refused() -> None:
 
 def test_the_cli_refuses_a_bad_key_before_anything_starts(tmp_path) -> None:
     out = tmp_path / "sweep"
-    mhbp = str(Path(sys.executable).with_name("mhbp"))
-    proc = subprocess.run([mhbp, "sweep", "baseline", "--seeds", "0-1", "--set", "decision.max_hop=1,2", "-o", str(out)],
-                          capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 2
-    lines = proc.stderr.strip().splitlines()
+    proc = run("sweep", "baseline", "--seeds", "0-1", "--set", "decision.max_hop=1,2", "-o", out)
+    assert proc.code == 2
+    lines = proc.err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: --set decision.max_hop:") and "did you mean 'max_hops'" in lines[0]
     assert not out.exists()
 

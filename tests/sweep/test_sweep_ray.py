@@ -12,13 +12,14 @@ import os
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
-from mhbp.cli.app import app
 from mhbp.sweep import manifest as mf
 from mhbp.sweep.run import SweepFailed, SweepInterrupted, run_sweep
 from mhbp.sweep.tasks import plan_sweep
 from recorders.reader import open_log
+from tests.harness import invoke
+
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(600)]  # Ray workers record whole runs (a minute and more when loaded)
 
 SIM = 4
 SETS = ["decision.max_hops=3,5"]
@@ -73,13 +74,11 @@ def test_four_tasks_each_a_complete_log_named_by_its_run_id(plan, reference) -> 
 
 def test_logs_equal_single_mhbp_record_runs(plan, reference, experiment, tmp_path) -> None:
     _, logs = reference
-    runner = CliRunner()
     for task in plan.tasks:
         single = tmp_path / f"{task.run_id}.mcap"
         sets = [a for k, v in task.sets for a in ("--set", f"{k}={v}")]
-        result = runner.invoke(app, ["record", str(experiment), "--seed", str(task.seed), "--sim-seconds", str(SIM), *sets,
-                                     "-o", str(single), "-q"])
-        assert result.exit_code == 0, result.output
+        result = invoke("record", experiment, "--seed", task.seed, "--sim-seconds", SIM, *sets, "-o", single, "-q")
+        assert result.code == 0, result.output
         assert single.read_bytes() == logs[task.run_id], f"{task.label()}: the sweep's log differs from mhbp record's"
 
 
@@ -164,8 +163,8 @@ def test_project_then_report_dir_aggregates_the_four_runs(plan, reference, neo4j
     again = project_sweep(out, progress=False, echo=lambda _: None)
     assert again.already == 4 and again.events == 0, "projection resumes: nothing left to apply"
 
-    result = CliRunner().invoke(app, ["report", str(out)])
-    assert result.exit_code == 0, result.output
+    result = invoke("report", out)
+    assert result.code == 0, result.output
     assert "sweep report on 4 run(s) in 2 group(s)" in result.output
     report = out / "report"
     for name in ("sweep.md", "aggregate.csv", "runs.csv", "sweep_measures.png", "sweep_curves.png"):
@@ -189,5 +188,5 @@ def test_project_then_report_dir_aggregates_the_four_runs(plan, reference, neo4j
         assert row["ci_low"] <= row["mean"] <= row["ci_high"]
         assert row["ci_low"] >= mine.min() and row["ci_high"] <= mine.max()
     first = (report / "aggregate.csv").read_bytes()
-    assert CliRunner().invoke(app, ["report", str(out)]).exit_code == 0
+    assert invoke("report", out).code == 0
     assert (report / "aggregate.csv").read_bytes() == first, "the bootstrap is seeded"
