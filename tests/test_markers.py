@@ -33,3 +33,11 @@ def test_every_test_that_asks_for_neo4j_carries_the_marker(request: pytest.Fixtu
 )
 def test_the_mujoco_rule_follows_the_import_graph(module: str, loads: bool) -> None:
     assert markers.reaches_mujoco(module) is loads
+
+
+def test_every_test_has_a_timeout(request: pytest.FixtureRequest) -> None:
+    """pytest-timeout is active with the project's default; a module can ask for more."""
+    assert request.config.pluginmanager.hasplugin("timeout")
+    assert float(request.config.getini("timeout")) == 120
+    longer = [item for item in markers.COLLECTED if (mark := item.get_closest_marker("timeout")) and mark.args[0] > 120]
+    assert all(item.get_closest_marker("slow") or item.get_closest_marker("neo4j") for item in longer)
