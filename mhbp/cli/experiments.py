@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from typing import Any
 
@@ -58,6 +59,10 @@ def render_config(config: RunConfig) -> str:
         section = getattr(config, name)
         for key in schema.field_types(name):
             lines.append(f"{key} = {_toml_value(getattr(section, key))}")
+    for engine, settings in config.engines.tables:
+        lines.append(f"\n[engines.{engine}]")
+        for f in dataclasses.fields(settings):
+            lines.append(f"{f.name} = {_toml_value(getattr(settings, f.name))}")
     return "\n".join(lines)
 
 

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from mhbp.config import schema
+from mhbp.config import engine_tables, schema
 from mhbp.config.model import RunConfig
 from mhbp.errors import ConfigError, did_you_mean
 from mhbp.paths import EXPERIMENTS_DIR, REPO_ROOT
@@ -151,15 +151,23 @@ def _resolve(path: Path, stack: tuple[Path, ...]) -> list[tuple[ExperimentInfo, 
         before = chain[position - 1][1] if position > 0 else schema.default_values()
         for section, keys in chain[position][0].changes.items():
             for key in keys:
-                values[section][key] = before[section][key]
+                if key in before[section]:
+                    values[section][key] = copy.deepcopy(before[section][key])
+                else:  # an engine's table the reverted experiment added
+                    values[section].pop(key, None)
     for section, keys in info.changes.items():
-        values[section].update(keys)
+        for key, value in keys.items():
+            inherited = values[section].get(key)
+            if isinstance(value, dict) and isinstance(inherited, dict):  # an engine's table: key by key
+                values[section][key] = {**inherited, **value}
+            else:
+                values[section][key] = copy.deepcopy(value)
     return [*chain, (info, values)]
 
 
 def _config(info: ExperimentInfo, values: Values) -> RunConfig:
     meta = {"experiment": info.name, "description": info.description, "thesis_result": info.thesis_result}
-    return schema.build(values, meta)
+    return schema.build(values, meta, where=_show(info.path))
 
 
 def experiment_path(name_or_path: str | Path) -> Path:
@@ -200,6 +208,7 @@ def config_from_dict(data: dict[str, Any], *, where: str = "run header") -> RunC
     """The inverse of ``RunConfig.to_dict()``, as strict as a TOML file; missing keys keep defaults."""
     if not isinstance(data, dict):
         raise ConfigError(f"{where}: the config must be an object, got {type(data).__name__}")
+    data = engine_tables.upgrade_header_config(data)
     values = schema.default_values()
     meta: dict[str, str] = {}
     sections = schema.section_types()
@@ -211,7 +220,7 @@ def config_from_dict(data: dict[str, Any], *, where: str = "run header") -> RunC
         else:
             known = list(schema.META_KEYS) + list(sections)
             raise ConfigError(f"{where}: unknown config key '{key}'{did_you_mean(key, known)}")
-    return schema.build(values, meta)
+    return schema.build(values, meta, where=where)
 
 
 def flatten(config: RunConfig) -> dict[str, Any]:
@@ -219,12 +228,17 @@ def flatten(config: RunConfig) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for name in schema.section_types():
         section = getattr(config, name)
-        for f in dataclasses.fields(section):
-            out[f"{name}.{f.name}"] = getattr(section, f.name)
+        for key in schema.field_types(name):
+            out[f"{name}.{key}"] = getattr(section, key)
+    for engine, settings in config.engines.tables:  # an engine's own table: engines.<name>.<key>
+        for f in dataclasses.fields(settings):
+            out[f"engines.{engine}.{f.name}"] = getattr(settings, f.name)
     return out
 
 
 def config_diff(parent: RunConfig, child: RunConfig) -> list[tuple[str, Any, Any]]:
-    """``(section.key, old, new)`` for every section field that differs, in config order."""
+    """``(section.key, old, new)`` for every section field that differs, in config order (a key only
+    one side has, an engine's table key, shows None on the other)."""
     old, new = flatten(parent), flatten(child)
-    return [(key, old[key], new[key]) for key in old if old[key] != new[key]]
+    keys = [*old, *(k for k in new if k not in old)]
+    return [(key, old.get(key), new.get(key)) for key in keys if old.get(key) != new.get(key)]

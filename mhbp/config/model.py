@@ -7,7 +7,7 @@ rebuilds it from there (``RunConfig.from_dict()``).
 
 Sections map one-to-one to TOML tables: ``[run]``, ``[body]``, ``[micro_actions]``,
 ``[pain]``, ``[perception]``, ``[babbling]``, ``[brainstorm]``, ``[tutor]``,
-``[decision]``, ``[graph]``.
+``[decision]``, ``[graph]``, ``[engines]`` (with one table per engine, ``[engines.<name>]``).
 """
 
 from __future__ import annotations
@@ -15,6 +15,8 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
+
+from mhbp.config.fields import SUBTABLES
 
 ALL_FUNCTIONS = (
     "function_0001",
@@ -176,15 +178,21 @@ class DecisionSection:
 
 @dataclass(frozen=True)
 class EnginesSection:
-    """Registered engines beyond the four built-in ones (the thesis's "Engine X")."""
+    """Engines beyond the four built-in ones (the thesis's "Engine X"), and each engine's own table."""
 
     extra: tuple[str, ...] = ()
-    """Names from the engine registry (e.g. ``curiosity``); each runs on its own timer after the
-    built-in engines, in this order. An engine module registers itself with ``ENGINES.register``."""
+    """Engines to run, each named by a registered name (e.g. ``curiosity``), an entry point of the
+    group ``mhbp.engines`` or ``"package.module:Class"`` (see ``mhbp.engines.registry``); each runs
+    on its own timer after the built-in engines, in this order."""
     interval_seconds: float = 1.0
     """Simulation time between two ticks of each extra engine."""
-    curiosity_reward: float = 0.1
-    """The ``curiosity`` engine's intrinsic reward per perception name perceived for the first time."""
+    tables: tuple[tuple[str, Any], ...] = field(default=(), metadata={SUBTABLES: True})
+    """Each engine's own settings, ``(engine name, its Config instance)`` by name: the
+    ``[engines.<name>]`` tables (not a key of ``[engines]``); see ``mhbp.config.engine_tables``."""
+
+    def settings(self, name: str) -> Any | None:
+        """The settings of engine ``name`` (an instance of its ``Config``), or None."""
+        return dict(self.tables).get(name)
 
 
 @dataclass(frozen=True)
@@ -221,8 +229,13 @@ class RunConfig:
     prints it next to what a run shows."""
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain JSON-able form (tuples become lists), as written into the run header."""
-        return _plain(dataclasses.asdict(self))
+        """Plain JSON-able form (tuples become lists), as written into the run header; each
+        engine's settings are a table of ``engines`` named after the engine."""
+        data = _plain(dataclasses.asdict(self))
+        data["engines"].pop("tables")
+        for name, settings in self.engines.tables:
+            data["engines"][name] = _plain(dataclasses.asdict(settings))
+        return data
 
     @classmethod
     def from_dict(cls, data: dict[str, Any], *, where: str = "run header") -> RunConfig:

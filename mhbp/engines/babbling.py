@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from mhbp.engines.base import ENGINES, EngineContext
+from mhbp.engines.base import EngineContext
 from mhbp.errors import ConfigError, did_you_mean
 from recorders.events import Event, MacroActionCreated, MicroCall
 
@@ -183,6 +183,3 @@ def _sensor_names(body: Any) -> list[str]:
     if not sensors:
         return []
     return sorted(name for name, info in sensors.items() if getattr(info, "kind", "") != "camera")
-
-
-ENGINES.register(BabblingEngine.name, BabblingEngine)

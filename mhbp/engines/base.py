@@ -1,4 +1,5 @@
-"""What every engine gets, and the registry engines are found in by name.
+"""What every engine gets (:class:`EngineContext`), and building an engine by name (:func:`create_engine`;
+the names are found by :mod:`mhbp.engines.registry`).
 
 An engine reads only what its :class:`EngineContext` gives it — the run config, its own random
 stream, read-only graph queries, a read-only view of the body — and returns events. It never
@@ -8,14 +9,14 @@ writes the graph, the tables or the log itself.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
 from mhbp.config.model import RunConfig
 from mhbp.graphdb.read import GraphReader
 from mhbp.ids import IdCounter
-from mhbp.registry import Registry
+from mhbp.engines.registry import ENGINES
 from recorders.events import Event
 
 if TYPE_CHECKING:
@@ -33,6 +34,8 @@ class EngineContext:
     body: Controller
     """Read-only use: motors, ranges, site positions. Engines never call ``execute``."""
     ids: IdCounter
+    settings: Any = None
+    """The engine's own settings (an instance of its ``Config`` dataclass, from ``[engines.<name>]``), or None."""
 
 
 class Engine(Protocol):
@@ -53,10 +56,6 @@ class TimedEngine(Protocol):
         ...
 
 
-ENGINES: Registry[type] = Registry("engine")
-"""Engine classes by name. Adding the thesis's "Engine X" is one module and one ``ENGINES.register``."""
-
-
 def engine_rng(seed: int, name: str) -> np.random.Generator:
     """The own stream of engine ``name`` in run ``seed`` (a SeedSequence child keyed by CRC-32 of the name)."""
     from mhbp.seeding import named_stream
@@ -65,15 +64,5 @@ def engine_rng(seed: int, name: str) -> np.random.Generator:
 
 
 def create_engine(name: str, ctx: EngineContext) -> Engine:
-    """Build the registered engine ``name``; an unknown name gets "did you mean"."""
-    _load_builtin_engines()
-    cls = ENGINES.get(name)
-    return cls(ctx)
-
-
-def _load_builtin_engines() -> None:
-    """Import the shipped engine modules so they register themselves (idempotent)."""
-    import importlib
-
-    for module in ("babbling", "brainstorm", "understanding", "decision", "curiosity"):
-        importlib.import_module(f"mhbp.engines.{module}")
+    """Build the engine ``name`` names (see :mod:`mhbp.engines.registry`); an unknown name gets "did you mean"."""
+    return ENGINES.get(name)(ctx)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from mhbp.engines.base import ENGINES, EngineContext
+from mhbp.engines.base import EngineContext
 from mhbp.errors import MicroActionError
 from recorders.events import Event, MacroActionCreated, MicroCall
 
@@ -109,6 +109,3 @@ def nudge(call: MicroCall, rng: Any, size: float) -> MicroCall:
         step = (int(rng.integers(0, 2)) - 0.5) * 2.0 * size
         params[key] = float(value) + step
     return MicroCall(function=call.function, params=params, enabled=call.enabled)
-
-
-ENGINES.register(BrainstormEngine.name, BrainstormEngine)

@@ -18,7 +18,7 @@ from typing import Any
 from mhbp.config.model import RunConfig
 from mhbp.engines import paths as _paths
 from mhbp.engines import similarity as _similarity
-from mhbp.engines.base import ENGINES, EngineContext
+from mhbp.engines.base import EngineContext
 from mhbp.errors import ConfigError, GraphError
 from recorders.events import CandidatePath, DecisionMade, Event, MacroActionCreated, MicroCall, StateCreated
 
@@ -269,6 +269,3 @@ def parse_calls(text: Any, action_id: int) -> tuple[MicroCall, ...]:
             raise GraphError(f"Action {action_id}: call {i} needs an object 'params' and a boolean 'enabled'")
         calls.append(MicroCall(function=item["function"], params=params, enabled=enabled))
     return tuple(calls)
-
-
-ENGINES.register(DecisionEngine.name, DecisionEngine)

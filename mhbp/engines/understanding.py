@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from mhbp.engines.base import ENGINES, EngineContext
+from mhbp.engines.base import EngineContext
 from mhbp.registry import Registry
 from recorders.events import FeedbackGiven, MicroActionExecuted
 
@@ -109,6 +109,3 @@ class UnderstandingEngine:
 
     def _reward(self, t_ns: int, value: float, source: str, note: str, action_id: int | None = None) -> FeedbackGiven:
         return FeedbackGiven(t_ns=t_ns, reward_id=self.ctx.ids.next(), value=float(value), source=source, note=note, action_id=action_id)
-
-
-ENGINES.register(UnderstandingEngine.name, UnderstandingEngine)

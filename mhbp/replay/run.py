@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from mhbp.config.engine_tables import upgrade_header_config
 from mhbp.errors import LogError, ReplayMismatchError, did_you_mean
 from mhbp.replay.compare import Difference
 from mhbp.replay.sink import CheckingSink, Diverged, check
@@ -172,10 +173,13 @@ def replay(
 
 def _check_header(header: RunStarted, config: Any, body: Any) -> Difference | None:
     """Event 0 rebuilt from its own config, seed and body must equal the logged one; a run id
-    of the derived form (``<experiment>-s<seed>-<hash>``) must also be the hash of that config."""
+    of the derived form (``<experiment>-s<seed>-<hash>``) must also be the hash of that config
+    (as logged: a header of an older form keeps the run id it was recorded with)."""
     rebuilt = dataclasses.replace(make_header(config, header.seed, body), run_id=header.run_id)
+    # a header of an older form (see engine_tables.LEGACY) is compared in the present form
+    logged = dataclasses.replace(header, config=upgrade_header_config(dict(header.config)))
     try:
-        check(0, header, rebuilt)
+        check(0, logged, rebuilt)
     except Diverged as exc:
         return exc.difference
     derived = derived_run_id(header.experiment, dict(header.config), header.seed, body.sha256)

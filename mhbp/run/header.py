@@ -6,14 +6,16 @@ import hashlib
 import json
 from typing import Any
 
+from mhbp.config.engine_tables import complete
 from mhbp.config.model import RunConfig
 from recorders.events import RunStarted
 from recorders.versions import current_versions
 
 
 def run_id_for(config: RunConfig, seed: int, body_sha256: str) -> str:
-    """``<experiment>-s<seed>-<10 hex>``: a hash of the resolved config and the body, so equal inputs share it."""
-    return derived_run_id(config.experiment, config.to_dict(), seed, body_sha256)
+    """``<experiment>-s<seed>-<10 hex>``: a hash of the resolved config (as its header carries it) and the
+    body, so equal inputs share it."""
+    return derived_run_id(config.experiment, complete(config).to_dict(), seed, body_sha256)
 
 
 def derived_run_id(experiment: str, config: dict[str, Any], seed: int, body_sha256: str) -> str:
@@ -24,7 +26,9 @@ def derived_run_id(experiment: str, config: dict[str, Any], seed: int, body_sha2
 
 
 def make_header(config: RunConfig, seed: int, body: Any, run_id: str | None = None) -> RunStarted:
-    """The run header for ``config``, ``seed`` and a loaded body (``run_id`` overrides the derived id)."""
+    """The run header for ``config``, ``seed`` and a loaded body (``run_id`` overrides the derived id);
+    the config is written with the settings of every extra engine (:func:`engine_tables.complete`)."""
+    config = complete(config)
     return RunStarted(
         t_ns=0,
         run_id=run_id if run_id is not None else run_id_for(config, seed, body.sha256),

@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from mhbp.body import load_body
+from mhbp.config.engine_tables import complete as complete_engine_settings
 from mhbp.config.model import RunConfig
 from mhbp.graphdb.connect import driver_or_open
 from mhbp.run.header import make_header
@@ -83,6 +84,7 @@ def record(
     check_seed(seed)
     if run_id is not None:
         check_run_id(run_id)
+    config = complete_engine_settings(config)  # the header carries every extra engine's settings
     body = load_body(config.body.path)
     header = make_header(config, seed, body, run_id)
     out = check_output(Path(out) if out is not None else Path.cwd() / f"{header.run_id}.mcap")

@@ -7,8 +7,8 @@ import dataclasses
 
 import pytest
 
-from mhbp.engines.base import ENGINES
-from mhbp.errors import ConfigError, RegistryError
+from mhbp.engines.registry import ENGINES
+from mhbp.errors import ConfigError
 from mhbp.run.record import record, resolve_config
 from projections.fingerprint import graph_drop
 from recorders.events import FeedbackGiven, MacroActionCreated, MicroActionExecuted, MicroCall, PerceptionRecorded
@@ -55,7 +55,7 @@ def test_curiosity_rewards_each_perception_name_once(tmp_path, neo4j_driver, neo
         assert intrinsic, "the curiosity engine gave no intrinsic reward"
         last = intrinsic[-1]
         perceived = {e.name for e in events[: events.index(last)] if isinstance(e, PerceptionRecorded)}
-        reward = result.header.config["engines"]["curiosity_reward"]
+        reward = result.header.config["engines"]["curiosity"]["reward"]
         assert sum(e.value for e in intrinsic) == pytest.approx(reward * len(perceived))
         assert len({e.t_ns for e in intrinsic}) == len(intrinsic), "at most one reward per tick"
     finally:
@@ -78,7 +78,7 @@ def test_a_registered_engine_runs_on_its_timer_and_its_actions_execute(tmp_path,
 
 def test_unknown_extra_engine_is_refused_before_any_file(tmp_path, neo4j_driver, neo4j_settings, run_id) -> None:
     out = tmp_path / "none.mcap"
-    with pytest.raises(RegistryError, match="did you mean 'curiosity'"):
+    with pytest.raises(ConfigError, match="engines.extra: unknown engine 'curiosty' \\(did you mean 'curiosity'"):
         record(_config(("curiosty",)), 3, out=out, driver=neo4j_driver, database=neo4j_settings.database, run_id=run_id)
     with pytest.raises(ConfigError, match="no tick"):
         record(_config(("no-tick-test",)), 3, out=out, driver=neo4j_driver, database=neo4j_settings.database, run_id=run_id)
