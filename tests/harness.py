@@ -34,6 +34,8 @@ from pathlib import Path
 import pytest
 
 CONSOLE_SCRIPT = Path(sys.executable).with_name("mhbp")
+SIMULATING = frozenset({"record", "replay", "body", "ship-logs", "sweep"})
+"""Commands that load the MuJoCo body when they run: a test that runs one carries ``mujoco``."""
 TIMEOUT_S = 120.0
 """Default bound on one command or one wait (the per-test timeout is the same)."""
 
@@ -63,6 +65,19 @@ class Result:
         return line
 
 
+def _needs_mujoco_marker(args: tuple[object, ...] | list[str], ran: bool) -> None:
+    """Fail the current test if it ran a simulating command without the ``mujoco`` marker (``tests/markers.py``)."""
+    from tests import markers
+
+    words = [str(a) for a in args]
+    if not (ran and words and words[0] in SIMULATING and "--help" not in words):
+        return
+    item = markers.current_test()
+    if item is not None and item.get_closest_marker("mujoco") is None:
+        pytest.fail(f"{item.nodeid} runs 'mhbp {words[0]}' (MuJoCo) without the mujoco marker: mark it (see tests/markers.py)",
+                    pytrace=False)
+
+
 def invoke(*args: object, app: object | None = None, env: dict[str, str] | None = None, input: str | None = None) -> Result:
     """``mhbp ARGS…`` in this process (``app``: another Typer root, e.g. one holding a single group)."""
     from typer.testing import CliRunner
@@ -71,6 +86,7 @@ def invoke(*args: object, app: object | None = None, env: dict[str, str] | None 
         from mhbp.cli.app import app
     done = CliRunner().invoke(app, [str(a) for a in args], env=env, input=input)
     exception = None if isinstance(done.exception, SystemExit) else done.exception
+    _needs_mujoco_marker(args, done.exit_code == 0)
     return Result(done.exit_code, done.stdout, done.stderr, done.output, exception)
 
 
@@ -119,6 +135,7 @@ def _fork_server():  # noqa: ANN202
 def run(*args: object, env: dict[str, str] | None = None, cwd: Path | None = None, timeout: float = TIMEOUT_S) -> Result:
     """``mhbp ARGS…`` as a child process (forked from a warm server; the same result as the console script)."""
     code, out, err = _fork_server().run([str(a) for a in args], cwd=cwd, env={**base_env(), **(env or {})}, timeout=timeout)
+    _needs_mujoco_marker(args, code == 0)
     return Result(code, out, err, out + err)
 
 
@@ -126,6 +143,7 @@ def console(*args: object, env: dict[str, str] | None = None, cwd: Path | None =
     """``.venv/bin/mhbp ARGS…`` to the end in a fresh interpreter (slow: seconds of imports)."""
     done = subprocess.run([str(CONSOLE_SCRIPT), *map(str, args)], capture_output=True, text=True, cwd=cwd,
                           env={**base_env(), **(env or {})}, stdin=subprocess.DEVNULL, timeout=timeout)
+    _needs_mujoco_marker(args, done.returncode == 0)
     return Result(done.returncode, done.stdout, done.stderr, done.stdout + done.stderr)
 
 
@@ -182,4 +200,5 @@ class Child:
 
 def spawn(*args: object, env: dict[str, str] | None = None, cwd: Path | None = None) -> Child:
     """Start ``.venv/bin/mhbp ARGS…`` in the background (use it as a context manager)."""
+    _needs_mujoco_marker(args, True)
     return Child([str(a) for a in args], {**base_env(), **(env or {})}, cwd)

@@ -8,6 +8,10 @@
   as a command group loads a command's code only when that command runs), or the module says
   ``pytestmark = pytest.mark.mujoco`` (tests that drive MuJoCo through the CLI or a child process).
 
+Two run-time checks catch what the rule cannot see: ``conftest`` fails a test that got
+``neo4j_settings`` through ``request.getfixturevalue`` without ``neo4j``, and ``tests/harness.py``
+fails one that ran a simulating command (``record``, ``replay``, ``body``…) without ``mujoco``.
+
 The import graph is read from the sources (AST), never by importing them.
 """
 
@@ -92,3 +96,11 @@ def reaches_mujoco(module: str) -> bool:
                 stack.extend(imports_of(prefix))
     return False
 
+
+
+def current_test():  # noqa: ANN201 - a pytest Item, or None outside a test
+    """The test running now (``PYTEST_CURRENT_TEST``), among those this session collected."""
+    import os
+
+    nodeid = os.environ.get("PYTEST_CURRENT_TEST", "").rpartition(" (")[0]
+    return next((item for item in COLLECTED if item.nodeid == nodeid), None)

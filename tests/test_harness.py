@@ -44,6 +44,15 @@ def test_a_child_past_its_deadline_is_killed_and_the_next_command_runs(tmp_path:
     assert harness.run("--version").code == 0, "the fork server is in step for the next command"
 
 
+def test_a_simulating_command_needs_the_mujoco_marker(request: pytest.FixtureRequest) -> None:
+    assert request.node.get_closest_marker("mujoco") is None
+    with pytest.raises(pytest.fail.Exception, match="runs 'mhbp record' \\(MuJoCo\\) without the mujoco marker"):
+        harness._needs_mujoco_marker(["record", "baseline"], ran=True)
+    harness._needs_mujoco_marker(["record", "--seed", "abc"], ran=False)  # refused before it simulated
+    harness._needs_mujoco_marker(["body", "--help"], ran=True)
+    harness._needs_mujoco_marker(["log", "info", "x.mcap"], ran=True)
+
+
 def _cli_bypasses(path: Path) -> list[str]:
     """Imports of Typer's test runner and subprocess calls that name the console script, in one module."""
     found = []
