@@ -8,7 +8,8 @@
 * :func:`spawn` — the console script ``.venv/bin/mhbp`` running in the background, for signals and
   for talking to a running recording; :meth:`Child.wait_for` waits on what it does (a file, a log
   event, a socket), never a fixed time. :func:`console` runs the console script to the end, for
-  what needs a fresh interpreter (variables read at import, e.g. ``MUJOCO_GL``).
+  what needs a fresh interpreter (variables read at import, e.g. ``MUJOCO_GL``). :func:`wait_until`
+  is the same bounded wait for a condition with no child behind it.
 
 Child processes get :func:`base_env` — Neo4j pointed at a closed port and a private
 ``XDG_DATA_HOME`` — plus the ``env`` given, so none reaches a server or a tutor file by accident;
@@ -145,6 +146,18 @@ def console(*args: object, env: dict[str, str] | None = None, cwd: Path | None =
                           env={**base_env(), **(env or {})}, stdin=subprocess.DEVNULL, timeout=timeout)
     _needs_mujoco_marker(args, done.returncode == 0)
     return Result(done.returncode, done.stdout, done.stderr, done.stdout + done.stderr)
+
+
+def wait_until(ready: Callable[[], object], what: str, timeout: float = TIMEOUT_S, poll: float = 0.02) -> None:
+    """Until ``ready()`` is true (a file appears, a queue fills…), checked every ``poll`` s; fails after ``timeout`` s.
+
+    The one polling loop of the tests: a bounded wait on a condition, never a fixed sleep.
+    """
+    deadline = time.monotonic() + timeout
+    while not ready():
+        if time.monotonic() > deadline:
+            pytest.fail(f"no {what} after {timeout} s")
+        time.sleep(poll)
 
 
 class Child:

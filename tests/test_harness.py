@@ -1,5 +1,6 @@
-"""``tests/harness.py`` is the one way tests drive the CLI: its strengths agree, a wait on a child
-that ends first fails at once and says why, and no test module reaches the CLI another way."""
+"""``tests/harness.py`` is the one way tests drive the CLI and wait: its strengths agree, a wait on a
+child that ends first fails at once and says why, and no test module reaches the CLI another way
+or sleeps."""
 
 from __future__ import annotations
 
@@ -54,9 +55,11 @@ def test_a_simulating_command_needs_the_mujoco_marker(request: pytest.FixtureReq
 
 
 def _cli_bypasses(path: Path) -> list[str]:
-    """Imports of Typer's test runner and subprocess calls that name the console script, in one module."""
+    """Imports of Typer's test runner, subprocess calls that name the console script, and sleeps, in one module."""
     found = []
     for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
+        if isinstance(node, ast.Call) and ast.unparse(node.func) in ("time.sleep", "sleep"):
+            found.append(f"{path.name}:{node.lineno}: sleeps (wait on a condition: harness.wait_until or Child.wait_for)")
         if isinstance(node, ast.ImportFrom) and node.module == "typer.testing":
             found.append(f"{path.name}:{node.lineno}: imports typer.testing")
         if isinstance(node, ast.Call) and ast.unparse(node.func).startswith("subprocess."):
@@ -71,12 +74,21 @@ def test_the_bypass_check_sees_each_way_around(tmp_path: Path) -> None:
     sample.write_text(
         "import subprocess, sys\nfrom typer.testing import CliRunner\nMHBP = ['mhbp']\n"
         "subprocess.run([*MHBP, 'log'])\nsubprocess.run([sys.executable, '-c', 'from mhbp.cli.app import main'])\n"
-        "subprocess.run([sys.executable, '-c', 'from mhbp.replay.run import scratch_run_id'])\n"
+        "subprocess.run([sys.executable, '-c', 'from mhbp.replay.run import scratch_run_id'])\nimport time\ntime.sleep(1)\n"
     )
-    assert [hit.split(": ", 1)[0] for hit in _cli_bypasses(sample)] == ["sample.py:2", "sample.py:4", "sample.py:5"]
+    assert [hit.split(": ", 1)[0] for hit in _cli_bypasses(sample)] == ["sample.py:2", "sample.py:4", "sample.py:5", "sample.py:8"]
+
+
+def test_wait_until_returns_once_true_and_fails_after_its_deadline(tmp_path: Path) -> None:
+    calls: list[int] = []
+    harness.wait_until(lambda: calls.append(1) or len(calls) >= 3, "third call", poll=0)
+    assert len(calls) == 3
+    with pytest.raises(pytest.fail.Exception, match="no file that never comes after 0.1 s"):
+        harness.wait_until((tmp_path / "never").exists, "file that never comes", timeout=0.1)
 
 
 def test_no_test_drives_the_cli_around_the_harness() -> None:
     modules = [p for p in TESTS.rglob("*.py") if p.name not in OWNERS]
     assert len(modules) > 40
-    assert [hit for p in modules for hit in _cli_bypasses(p)] == []
+    hits = [hit for p in modules for hit in _cli_bypasses(p)]
+    assert not hits, "drive the CLI and wait with tests/harness.py (invoke, run, console, spawn, wait_until):\n" + "\n".join(hits)
