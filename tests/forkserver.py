@@ -35,6 +35,10 @@ class ForkServer:
         )
         ready = self._read_line(120.0)
         assert ready.get("ready"), ready
+        root = Path(__file__).resolve().parent.parent
+        strays = {name: f for name, f in ready["files"].items()
+                  if not Path(f).resolve().is_relative_to(root) or Path(f).resolve().relative_to(root).parts[0] == "tests"}
+        assert not strays, f"the fork server imports code from outside this checkout ({root}): {strays}"
         self._tmp = Path(tempfile.mkdtemp(prefix="mhbp-fork-io-"))
         self._n = 0
 
@@ -112,7 +116,8 @@ def _serve() -> None:
     for name in PRELOAD:
         importlib.import_module(name)
     gc.freeze()  # children then do not copy the parent's heap when they collect or shut down
-    print(json.dumps({"ready": True}), flush=True)
+    files = {name: sys.modules[name].__file__ for name in ("mhbp", "recorders", "projections", "projections.project")}
+    print(json.dumps({"ready": True, "files": files}), flush=True)
     for line in sys.stdin:
         request = json.loads(line)
         sys.stdout.flush()
@@ -126,4 +131,8 @@ def _serve() -> None:
 
 
 if __name__ == "__main__":
+    # Run as a script, this file's folder (tests/) is sys.path[0], and tests/projections would
+    # shadow the top-level projections package (its submodules then came from the editable
+    # install, another checkout's code): put the repository root there instead.
+    sys.path[0] = str(Path(__file__).resolve().parent.parent)
     _serve()
