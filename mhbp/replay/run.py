@@ -31,7 +31,7 @@ from mhbp.replay.compare import Difference
 from mhbp.replay.sink import CheckingSink, Diverged, check
 from mhbp.run.header import derived_run_id, make_header
 from mhbp.run.inputs import LogInputSource
-from mhbp.run.session import Session, graph_memory
+from mhbp.run.session import MemoryFactory, Session, graph_memory
 from recorders.events import Event, RunEnded, RunStarted
 from recorders.reader import LogStatus
 
@@ -127,11 +127,13 @@ def replay(
     on_step: Callable[[Any], None] | None = None,
     keep_scratch: bool = False,
     observers: Iterable[object] = (),
+    memory: MemoryFactory = graph_memory,
 ) -> ReplayResult:
     """Replay the log at ``path``; see the module docstring. Raises :class:`ReplayMismatchError`
     (before replaying) on a version or body mismatch; a divergence is in the result.
     ``keep_scratch`` leaves the scratch graph (run key :func:`scratch_run_id`) for the caller to inspect and drop;
-    ``observers`` watch the re-run (see :mod:`mhbp.run.session`; they see the logged header)."""
+    ``observers`` watch the re-run (see :mod:`mhbp.run.session`; they see the logged header);
+    ``memory`` builds what it remembers into (default: the scratch graph)."""
     from recorders.reader import open_log
 
     path = Path(path)
@@ -161,7 +163,7 @@ def replay(
     wall0 = time.perf_counter()
     try:
         result.compared, result.difference, replayed = _run(
-            config, body, header, logged, ended, driver, database, on_step, keep_scratch, observers
+            config, body, header, logged, ended, driver, database, on_step, keep_scratch, observers, memory
         )
         result.events.extend(replayed)
     finally:
@@ -192,15 +194,16 @@ def _run(
     config: Any, body: Any, header: RunStarted, logged: list[Event], ended: RunEnded | None,
     driver: Any, database: str, on_step: Callable[[Any], None] | None, keep_scratch: bool = False,
     observers: Iterable[object] = (),
+    memory: MemoryFactory = graph_memory,
 ) -> tuple[int, Difference | None, list[Event]]:
     """Run the agent loop against the log; returns (events compared, first difference, replayed events)."""
-    memory = graph_memory(driver, database, header.run_id, key=scratch_run_id(header.run_id))
+    remembered = memory(driver, database, header.run_id, key=scratch_run_id(header.run_id))
     try:
         sink = CheckingSink(logged[:-1] if ended is not None else logged)
         # the stop rule reads the session's clock; it is first called once the session exists
         stop = _stopper(sink, lambda: session.time_ns, logged, ended)
         session = Session(
-            config, header.seed, body, header, writer=sink, memory=memory,
+            config, header.seed, body, header, writer=sink, memory=remembered,
             inputs=LogInputSource.from_log(logged), stop=stop, on_step=on_step, observers=observers,
         )
         try:
@@ -224,7 +227,7 @@ def _run(
         return 1 + len(replayed), None, replayed
     finally:
         if not keep_scratch:
-            memory.drop()
+            remembered.drop()
 
 
 def _stopper(sink: CheckingSink, clock: Callable[[], int], logged: list[Event], ended: RunEnded | None) -> Callable[[], bool]:

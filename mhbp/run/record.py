@@ -32,7 +32,7 @@ from mhbp.graphdb.connect import driver_or_open
 from mhbp.run.header import make_header
 from mhbp.run.options import check_output, check_run_id, check_seed, partial_path, resolve_config
 from mhbp.run.pacing import Pacer
-from mhbp.run.session import Session, graph_memory
+from mhbp.run.session import MemoryFactory, Session, graph_memory
 from mhbp.run.stats import AgentStats
 from mhbp.run.tutor import TutorServer
 from recorders.events import Event, RunEnded, RunStarted
@@ -74,13 +74,14 @@ def record(
     run_id: str | None = None,
     inputs: Any = None,
     observers: Iterable[object] = (),
+    memory: MemoryFactory = graph_memory,
 ) -> RecordResult:
     """Record one run; see the module docstring. ``driver``/``database`` default to ``resolve_settings()``.
 
     ``run_id`` replaces the derived run id (two recordings with the same id and inputs give the same
     bytes). ``inputs`` replaces the human tutor's socket with another :class:`~mhbp.run.inputs.InputSource`
     (e.g. :class:`~mhbp.run.inputs.LogInputSource` to re-apply a log's tutor input). ``observers``
-    watch the run (see :mod:`mhbp.run.session`)."""
+    watch the run and ``memory`` builds what it remembers into (see :mod:`mhbp.run.session`)."""
     check_seed(seed)
     if run_id is not None:
         check_run_id(run_id)
@@ -92,7 +93,7 @@ def record(
 
     driver, database, own_driver = driver_or_open(driver, database)
     try:
-        memory = graph_memory(driver, database, header.run_id)
+        remembered = memory(driver, database, header.run_id, key=None)
         tutor_ctx: Any = nullcontext(None)
         if config.tutor.kind == "human" and inputs is None:
             tutor_ctx = TutorServer(header.run_id, announce=tutor_announce)
@@ -100,7 +101,7 @@ def record(
             sink = _LateSink()
             pacer = Pacer() if realtime else None
             session = Session(
-                config, seed, body, header, writer=sink, memory=memory,
+                config, seed, body, header, writer=sink, memory=remembered,
                 inputs=inputs if inputs is not None else server, stop=_any_of(interrupted, stop),
                 pace=pacer, on_step=on_step, observers=observers,
             )

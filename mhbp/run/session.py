@@ -6,6 +6,9 @@ and the run's :class:`Memory` (the live graph it writes and its engines read). I
 controller, the id counter and the :class:`~mhbp.run.agent.Agent` (which builds the engines),
 and runs the loop; the caller closes the run with :meth:`Session.end`.
 
+The memory is the hook for another backend: ``record(..., memory=factory)`` and
+``replay(..., memory=factory)`` take a :data:`MemoryFactory` in place of :func:`graph_memory`.
+
 Observers watch a run without taking part in it: an object with ``on_event(index, event)`` is
 called for every event after the live projector took it (the header first, ``RunEnded`` last;
 a replay passes the logged header), one with ``on_physics_step(controller)`` after every MuJoCo
@@ -34,7 +37,7 @@ from projections.graph import GraphProjector
 from projections.project import RenamingProjector
 from recorders.events import Event, RunEnded, RunStarted
 
-__all__ = ["EventObserver", "Memory", "Session", "StepObserver", "graph_memory"]
+__all__ = ["EventObserver", "Memory", "MemoryFactory", "Session", "StepObserver", "graph_memory"]
 
 
 class EventObserver(Protocol):
@@ -53,6 +56,11 @@ class Memory:
     projector: LiveProjector
     reader: GraphReader
     drop: Callable[[], Any]
+
+
+MemoryFactory = Callable[..., Memory]
+"""How ``record``/``replay`` get a run's memory: called as ``factory(driver, database, run_id, key=key)``
+(``key``: the graph key, None for the run id); :func:`graph_memory` is the default."""
 
 
 def graph_memory(driver: Any, database: str, run_id: str, *, key: str | None = None) -> Memory:

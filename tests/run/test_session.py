@@ -71,3 +71,46 @@ def test_an_observer_without_hooks_is_refused(tmp_path, neo4j_driver, neo4j_sett
         record(config, 1, out=tmp_path / "x.mcap", driver=neo4j_driver, database=neo4j_settings.database,
                run_id=run_id, handle_sigint=False, observers=[object()])
     assert not list(tmp_path.iterdir())
+
+
+class _CountingReader:
+    """A reader in front of the graph's: answers the same, counts the engines' queries by name."""
+
+    def __init__(self, inner) -> None:
+        self.inner = inner
+        self.calls: dict[str, int] = {}
+
+    def query(self, name: str, **params):
+        self.calls[name] = self.calls.get(name, 0) + 1
+        return self.inner.query(name, **params)
+
+    def __getattr__(self, attr: str):
+        return getattr(self.inner, attr)
+
+
+def test_a_memory_factory_replaces_the_graph_memory_in_record_and_replay(tmp_path, neo4j_driver, neo4j_settings, cleanup, run_id) -> None:
+    import dataclasses
+
+    from mhbp.run.session import graph_memory
+
+    made: list[tuple[str, str | None, _CountingReader]] = []
+
+    def counting(driver, database, rid, *, key=None):
+        memory = graph_memory(driver, database, rid, key=key)
+        reader = _CountingReader(memory.reader)
+        made.append((rid, key, reader))
+        return dataclasses.replace(memory, reader=reader)
+
+    config = resolve_config("experiment-08", sim_seconds=3, tutor="scripted")
+    db = neo4j_settings.database
+    plain, counted = tmp_path / "plain.mcap", tmp_path / "counted.mcap"
+    record(config, 5, out=plain, driver=neo4j_driver, database=db, run_id=run_id, handle_sigint=False)
+    record(config, 5, out=counted, driver=neo4j_driver, database=db, run_id=run_id, handle_sigint=False, memory=counting)
+    cleanup.append(run_id)
+    assert counted.read_bytes() == plain.read_bytes()
+    assert [(rid, key) for rid, key, _ in made] == [(run_id, None)]
+    assert made[0][2].calls, "the engines read the run's memory through the factory's reader"
+    result = replay(counted, driver=neo4j_driver, database=db, memory=counting)
+    assert result.ok
+    assert made[1][0] == run_id and made[1][1].startswith(f"replay-{run_id}-p")
+    assert made[1][2].calls == made[0][2].calls, "the replay asks the same questions"
