@@ -45,7 +45,7 @@ BUILTINS = {
 
 
 class EngineRegistry:
-    """Engine classes by name; a name not registered is tried as an entry point, then as ``module:Class``."""
+    """Engine classes by name; a name not registered is ``module:Class`` when it has a ``:``, else an entry point."""
 
     def __init__(self, builtins: dict[str, str]) -> None:
         self._targets: dict[str, Any] = dict(builtins)
@@ -66,7 +66,7 @@ class EngineRegistry:
         return sorted(self._targets)
 
     def get(self, spec: str) -> type:
-        """The engine class ``spec`` names (a registered name, an entry point or ``module:Class``)."""
+        """The engine class ``spec`` names (a registered name, ``module:Class`` or an entry point)."""
         if not isinstance(spec, str) or not spec:
             raise RegistryError(f"an engine is named by a non-empty string, got {spec!r}")
         if spec in self._targets:
@@ -74,6 +74,8 @@ class EngineRegistry:
             if isinstance(target, str):
                 target = self._targets[spec] = load_spec(target, where=f"engine '{spec}'")
             return check_engine_class(target, spec)
+        if ":" in spec:  # an entry point's name has no ':', so its metadata need not be read
+            return check_engine_class(load_spec(spec, where=f"engine '{spec}'"), spec)
         points = entry_points()
         if spec in points:
             try:
@@ -84,8 +86,6 @@ class EngineRegistry:
                     hint="reinstall the distribution that provides it",
                 ) from None
             return check_engine_class(loaded, spec)
-        if ":" in spec:
-            return check_engine_class(load_spec(spec, where=f"engine '{spec}'"), spec)
         known = sorted({*self._targets, *points})
         raise RegistryError(
             f"unknown engine '{spec}'{did_you_mean(spec, known)}; known: {', '.join(known)}",
