@@ -9,6 +9,8 @@ from collections.abc import Iterator
 
 import pytest
 
+from tests import markers
+
 os.environ.setdefault("_TYPER_FORCE_DISABLE_TERMINAL", "1")
 os.environ.setdefault("COLUMNS", "120")
 
@@ -66,8 +68,6 @@ def cleanup(neo4j_driver, neo4j_settings) -> Iterator[list[str]]:
 @pytest.hookimpl(tryfirst=True)  # before ``-m`` deselects by marker
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     """Mark each test ``neo4j`` / ``mujoco`` by what it uses (the rule is in ``tests/markers.py``)."""
-    from tests import markers
-
     markers.COLLECTED[:] = items
     for item in items:
         used = getattr(item, "fixturenames", ())
@@ -83,8 +83,6 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
 @pytest.hookimpl(wrapper=True)
 def pytest_runtest_teardown(item: pytest.Item) -> Iterator[None]:
     """A test that got a Neo4j fixture at run time (``request.getfixturevalue``) must carry ``neo4j`` too."""
-    from tests import markers
-
     got = set(getattr(getattr(item, "_request", None), "_fixture_defs", ()))  # pytest's record, getfixturevalue included
     yield  # the fixtures are torn down first, so a failure here leaves pytest's state consistent
     if markers.NEO4J_FIXTURE in got and item.get_closest_marker("neo4j") is None:

@@ -1,4 +1,4 @@
-"""One way for tests to drive the ``mhbp`` command line, in three strengths:
+"""One way for tests to drive the ``mhbp`` command line, in four strengths:
 
 * :func:`invoke` — in process through Typer's ``CliRunner`` (fast; the exception that escaped is
   kept). For output, exit codes and errors of a command.
@@ -34,6 +34,8 @@ from pathlib import Path
 
 import pytest
 
+from tests import markers
+
 CONSOLE_SCRIPT = Path(sys.executable).with_name("mhbp")
 SIMULATING = frozenset({"record", "replay", "body", "ship-logs", "sweep"})
 """Commands that load the MuJoCo body when they run: a test that runs one carries ``mujoco``."""
@@ -68,8 +70,6 @@ class Result:
 
 def _needs_mujoco_marker(args: tuple[object, ...] | list[str], ran: bool) -> None:
     """Fail the current test if it ran a simulating command without the ``mujoco`` marker (``tests/markers.py``)."""
-    from tests import markers
-
     words = [str(a) for a in args]
     if not (ran and words and words[0] in SIMULATING and "--help" not in words):
         return
@@ -81,10 +81,10 @@ def _needs_mujoco_marker(args: tuple[object, ...] | list[str], ran: bool) -> Non
 
 def invoke(*args: object, app: object | None = None, env: dict[str, str] | None = None, input: str | None = None) -> Result:
     """``mhbp ARGS…`` in this process (``app``: another Typer root, e.g. one holding a single group)."""
-    from typer.testing import CliRunner
+    from typer.testing import CliRunner  # deferred: tests that only run children never load Typer's runner
 
     if app is None:
-        from mhbp.cli.app import app
+        from mhbp.cli.app import app  # deferred: the whole CLI, only when the default app is asked for
     done = CliRunner().invoke(app, [str(a) for a in args], env=env, input=input)
     exception = None if isinstance(done.exception, SystemExit) else done.exception
     _needs_mujoco_marker(args, done.exit_code == 0)
@@ -126,7 +126,7 @@ def neo4j_env(settings: object) -> dict[str, str]:
 
 @functools.cache
 def _fork_server():  # noqa: ANN202
-    from tests.forkserver import ForkServer
+    from tests.forkserver import ForkServer  # deferred: the server script, only when a child is run
 
     server = ForkServer(base_env())
     atexit.register(server.close)
