@@ -44,6 +44,10 @@ class BodyError(MhbpError):
     """An MJCF body cannot be loaded or driven."""
 
 
+class ViewError(MhbpError):
+    """A video, Foxglove export or live view cannot be made as asked (bad size, window, encoder failure)."""
+
+
 class MicroActionError(MhbpError):
     """A micro-action call is invalid: unknown function or motor, wrong parameter type, non-finite number."""
 

@@ -46,7 +46,7 @@ def _gl_context(width: int, height: int):  # noqa: ANN202 - mujoco's GLContext c
 class OffscreenRenderer:
     """Renders RGB pictures of a model's state into numpy arrays (rows top to bottom)."""
 
-    def __init__(self, model: mujoco.MjModel, width: int, height: int) -> None:
+    def __init__(self, model: mujoco.MjModel, width: int, height: int, *, font_scale: int = 100) -> None:
         max_w, max_h = model.vis.global_.offwidth, model.vis.global_.offheight
         if width > max_w or height > max_h:
             raise BodyError(
@@ -55,7 +55,7 @@ class OffscreenRenderer:
             )
         self.model, self.width, self.height = model, width, height
         self._ctx = _gl_context(width, height)
-        self._con = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_100)
+        self._con = mujoco.MjrContext(model, mujoco.mjtFontScale(font_scale))
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._con)
         self._scene = mujoco.MjvScene(model, maxgeom=2000)
         self._opt = mujoco.MjvOption()
@@ -63,8 +63,10 @@ class OffscreenRenderer:
         self._pert = mujoco.MjvPerturb()
         self._rect = mujoco.MjrRect(0, 0, width, height)
 
-    def render(self, data: mujoco.MjData, camera: str | mujoco.MjvCamera) -> np.ndarray:
-        """An ``(height, width, 3)`` uint8 picture from a named model camera or a free camera."""
+    def render(self, data: mujoco.MjData, camera: str | mujoco.MjvCamera,
+               overlay: tuple[str, str] | None = None) -> np.ndarray:
+        """An ``(height, width, 3)`` uint8 picture from a named model camera or a free camera;
+        ``overlay`` is MuJoCo's two-column text (labels, values) drawn in the top-left corner."""
         self._ctx.make_current()
         if isinstance(camera, str):
             cam = mujoco.MjvCamera()
@@ -76,6 +78,9 @@ class OffscreenRenderer:
             cam = camera
         mujoco.mjv_updateScene(self.model, data, self._opt, self._pert, cam, mujoco.mjtCatBit.mjCAT_ALL, self._scene)
         mujoco.mjr_render(self._rect, self._scene, self._con)
+        if overlay is not None:
+            mujoco.mjr_overlay(mujoco.mjtFont.mjFONT_NORMAL, mujoco.mjtGridPos.mjGRID_TOPLEFT, self._rect,
+                               overlay[0], overlay[1], self._con)
         rgb = np.empty((self.height, self.width, 3), dtype=np.uint8)
         mujoco.mjr_readPixels(rgb, None, self._rect, self._con)
         return np.flipud(rgb).copy()

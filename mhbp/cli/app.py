@@ -42,15 +42,18 @@ def _register_all() -> None:
     from mhbp.cli import db as cli_db
     from mhbp.cli import decisions as cli_decisions
     from mhbp.cli import experiments as cli_experiments
+    from mhbp.cli import export as cli_export
     from mhbp.cli import graph as cli_graph
     from mhbp.cli import log as cli_log
     from mhbp.cli import replay as cli_replay
+    from mhbp.cli import render as cli_render
     from mhbp.cli import report as cli_report
     from mhbp.cli import record as cli_run
     from mhbp.cli import sweep as cli_sweep
 
     for module in (
-        cli_db, cli_log, cli_body, cli_graph, cli_experiments, cli_run, cli_decisions, cli_replay, cli_report, cli_sweep
+        cli_db, cli_log, cli_body, cli_graph, cli_experiments, cli_run, cli_decisions, cli_replay, cli_report, cli_sweep,
+        cli_render, cli_export,
     ):
         module.register(app)
 

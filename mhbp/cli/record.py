@@ -46,6 +46,11 @@ def record_command(
         None, "--run-id",
         help="Name of the run in the log and the graph (default: <experiment>-s<seed>-<hash of the config>). A graph already stored under it is replaced.",
     ),
+    foxglove: bool = typer.Option(
+        False, "--foxglove",
+        help="Serve a live Foxglove view of the run (body in 3D, rewards, decisions, log) on ws://127.0.0.1:PORT; the log's bytes do not change. Use with --realtime to watch (and tutor) at the speed of life.",
+    ),
+    foxglove_port: int = typer.Option(8765, "--foxglove-port", help="Port of the live Foxglove view (0 picks a free port)."),
 ) -> None:
     """Run an experiment: the agent babbles, brainstorms, decides and is rewarded while every event
     goes to an MCAP log and, live, into the Neo4j graph. Ctrl-C ends the run cleanly (the log is complete)."""
@@ -57,14 +62,30 @@ def record_command(
 
         config = overrides.apply(config, [(k, v[0]) for k, v in overrides.parse_sets(sets, many=False)])
     total = config.run.sim_seconds
+    live = _live_view(config, foxglove_port) if foxglove else None
     progress, on_step, on_start = _progress(total, quiet)
-    with progress if progress is not None else _Null():
-        result = record(config, seed, out=output, realtime=realtime, on_step=on_step, on_start=on_start, run_id=run_id)
-        if on_step is not None:
-            on_step(result.stats, final=True)
+    try:
+        if live is not None:
+            typer.echo(f"foxglove: live view on {live.url} (Foxglove: Open connection → Foxglove WebSocket; layout data/foxglove-layout.json)")
+        with progress if progress is not None else _Null():
+            result = record(config, seed, out=output, realtime=realtime, on_step=on_step, on_start=on_start, run_id=run_id,
+                            observers=[live] if live is not None else ())
+            if on_step is not None:
+                on_step(result.stats, final=True)
+    finally:
+        if live is not None:
+            live.close()
     _summary(result)
     if not result.completed:
         raise typer.Exit(130)
+
+
+def _live_view(config: Any, port: int) -> Any:
+    """The live Foxglove view of a run of ``config``'s body (started before the run, so a viewer can connect first)."""
+    from mhbp.body import load_body
+    from mhbp.view.live import LiveView
+
+    return LiveView(load_body(config.body.path).model, port=port)
 
 
 def _progress(total: float, quiet: bool) -> tuple[Any, Any, Any]:

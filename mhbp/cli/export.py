@@ -1,0 +1,60 @@
+"""``mhbp export foxglove``: a run as an MCAP file that Foxglove opens in 3D, re-simulated from its log."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from mhbp.cli.render import FrameBars, interrupted_note
+
+export_app = typer.Typer(
+    help="Write a recorded run in another tool's format (re-simulated from its log; no database writes of its own).",
+    no_args_is_help=True,
+)
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``export`` group to the root app."""
+    app.add_typer(export_app, name="export")
+
+
+@export_app.command("foxglove")
+def foxglove_command(
+    target: str = typer.Argument(
+        ..., metavar="LOG|EXPERIMENT",
+        help="The path of an .mcap log, or an experiment name such as experiment-09 (its shipped log).",
+    ),
+    output: Path = typer.Option(None, "-o", "--output", help="MCAP file to write (default: ./<log name>.foxglove.mcap)."),
+    fps: float = typer.Option(30.0, "--fps", help="Body poses per simulated second (at least 30)."),
+    t_from: float = typer.Option(None, "--from", help="Start at this simulated second (default 0)."),
+    t_to: float = typer.Option(None, "--to", help="End at this simulated second (default: the end of the run)."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bars; print only the result."),
+) -> None:
+    """Export a recorded run for Foxglove: the body's frame transforms (foxglove.FrameTransforms, every
+    body, --fps per simulated second) and its geoms as scene primitives (foxglove.SceneUpdate), with the
+    run's rewards, decisions and tutor input as plottable JSON topics and a foxglove.Log line per event.
+    Open the file in Foxglove and import the layout data/foxglove-layout.json (3D view, reward and
+    decision plots, decision log).
+
+    Example: mhbp export foxglove experiment-09 -o exp9.mcap
+    """
+    from mhbp.errors import ViewError
+    from mhbp.replay.run import resolve_log
+    from mhbp.view.foxglove import MIN_FPS, export_foxglove
+    from mhbp.view.frames import resimulate
+
+    if fps < MIN_FPS:
+        raise ViewError(f"--fps {fps:g} is below {MIN_FPS:g} poses per simulated second", hint="use --fps 30 or more")
+    path = resolve_log(target)
+    out = output if output is not None else Path.cwd() / f"{path.stem}.foxglove.mcap"
+    bars = FrameBars(quiet)
+    with bars, interrupted_note(out):
+        resim = resimulate(path, fps=fps, t_from=t_from, t_to=t_to, on_start=bars.start_resim, on_frame=bars.resim_frame)
+        bars.start_render(resim.frames)
+        result = export_foxglove(resim, out, on_frame=bars.render_frame)
+    for note in resim.notes:
+        typer.echo(f"note: {note}")
+    per_minute = result.bytes / max(result.sim_seconds, 1e-9) * 60
+    typer.echo(f"wrote {result.path} ({result.frames} poses of {resim.body.model.nbody - 1} bodies, {result.events} events, "
+               f"{result.sim_seconds:.2f} s simulated; {result.bytes / 1e3:.0f} kB, {per_minute / 1e6:.2f} MB per simulated minute)")

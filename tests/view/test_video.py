@@ -1,0 +1,122 @@
+"""``mhbp render`` on shipped logs (real MuJoCo re-simulation, real Neo4j, real ffmpeg): frame count,
+content, where the arm moves and where it rests, determinism, no half-written files, GIF, CLI."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import imageio_ffmpeg
+import numpy as np
+import pytest
+from mhbp.paths import LOGS_DIR
+from mhbp.view.frames import pose_data, resimulate
+from mhbp.view.video import render_video
+from tests.harness import invoke, run, spawn
+
+pytestmark = pytest.mark.slow  # renders hundreds of frames with software OpenGL
+SIZE = (160, 120)
+
+
+def decode(path: Path) -> np.ndarray:
+    """Every frame of a video as ``(frames, h, w, 3)`` uint8, decoded by ffmpeg."""
+    reader = imageio_ffmpeg.read_frames(str(path))
+    meta = reader.__next__()
+    width, height = meta["size"]
+    frames = [np.frombuffer(chunk, dtype=np.uint8).reshape(height, width, 3) for chunk in reader]
+    return np.array(frames)
+
+
+@pytest.fixture(scope="module")
+def exp10(neo4j_driver, neo4j_settings):
+    """Experiment 10 (only the right arm moves) re-simulated for its first 8 s at 10 frames per second."""
+    return resimulate(LOGS_DIR / "experiment-10.mcap", fps=10, t_to=8, driver=neo4j_driver, database=neo4j_settings.database)
+
+
+@pytest.fixture(scope="module")
+def exp10_video(exp10, tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("video") / "exp10.mp4"
+    render_video(exp10, out, size=SIZE)
+    return out
+
+
+def test_a_render_has_fps_times_seconds_frames_that_are_not_blank(exp10, exp10_video) -> None:
+    assert exp10.frames == 80 and exp10.notes == []
+    frames = decode(exp10_video)
+    assert frames.shape == (80, SIZE[1], SIZE[0], 3)
+    assert exp10_video.read_bytes()[4:8] == b"ftyp"  # an MP4 container
+    for k in (0, 40, 79):
+        assert frames[k].astype(float).std() > 20, f"frame {k} looks blank"
+
+
+def test_two_renders_decode_to_identical_frames(exp10, exp10_video, tmp_path) -> None:
+    again = tmp_path / "again.mp4"
+    render_video(exp10, again, size=SIZE)
+    assert np.array_equal(decode(again), decode(exp10_video))
+
+
+def test_frames_differ_where_the_arm_moves_and_match_where_it_rests(exp10, tmp_path) -> None:
+    out = tmp_path / "plain.mp4"
+    render_video(exp10, out, size=SIZE, overlay=False)  # the overlay's clock changes every frame
+    frames = decode(out).astype(float)
+    model = exp10.body.model
+    where = np.array([np.array(pose_data(model, q).geom_xpos) for q in exp10.qpos])  # (frames, geoms, 3)
+    change = np.linalg.norm(np.diff(where, axis=0), axis=2).max(axis=1)  # farthest a geom moved between frames, m
+    resting = [k for k in range(len(change)) if change[k] < 1e-4]
+    moving = [k for k in range(len(change)) if change[k] > 0.03]
+    assert len(resting) >= 5 and len(moving) >= 5, (resting, moving)
+    # pixels whose colour changed visibly (more than 16 of 255 in some channel) from one frame to the next
+    changed = [int((np.abs(frames[k + 1] - frames[k]).max(axis=2) > 16).sum()) for k in range(len(change))]
+    assert max(changed[k] for k in resting) <= 3, [changed[k] for k in resting]
+    assert min(changed[k] for k in moving) >= 10, [changed[k] for k in moving]
+
+
+def test_an_interrupted_render_leaves_no_file(exp10, tmp_path) -> None:
+    out = tmp_path / "cut.mp4"
+
+    def interrupt(k: int) -> None:
+        if k == 5:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        render_video(exp10, out, size=SIZE, on_frame=interrupt)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_gif_preview(exp10, tmp_path) -> None:
+    out = tmp_path / "preview.gif"
+    result = render_video(exp10, out, size=(96, 72), gif=True)
+    assert out.read_bytes()[:6] == b"GIF89a" and result.frames == 80
+    assert decode(out).shape[0] == 80
+
+
+def test_cli_renders_a_shipped_log_by_experiment_name(tmp_path) -> None:
+    out = tmp_path / "baseline.mp4"
+    result = invoke("render", "baseline", "-o", out, "--to", "1.5", "--size", "64x48", "--speed", "0.5", "-q")
+    assert result.code == 0, result.output
+    assert "wrote" in result.output and "90 frames" in result.output
+    assert decode(out).shape == (90, 48, 64, 3)  # 1.5 s in slow motion: 3 s of video at 30 fps
+
+
+@pytest.mark.parametrize(("args", "needle"), [
+    (["--size", "65x48"], "--size 65x48: H.264 needs an even width and height"),
+    (["--camera", "nope"], "--camera 'nope': the body has no such camera"),
+    (["--from", "99"], "--from 99 s is not before the end of the run"),
+])
+def test_cli_bad_input_is_one_line_and_no_file(tmp_path, args: list[str], needle: str) -> None:
+    out = tmp_path / "x.mp4"
+    result = run("render", "baseline", "-o", out, "-q", *args)  # refused before any simulation: no Neo4j needed
+    assert result.code == 2 and needle in result.one_error_line(), result.err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_ctrl_c_during_a_render_leaves_no_file(tmp_path, neo4j_env) -> None:
+    """A real SIGINT to a running 'mhbp render' while ffmpeg writes: exit 130, nothing left behind."""
+    out = tmp_path / "long.mp4"
+    partial = tmp_path / ".long.mp4.partial"
+    with spawn("render", "experiment-10", "-o", out, "--size", "64x48", "-q", env=neo4j_env) as child:
+        child.wait_for(partial.exists, "partial video")  # the encoder has started writing
+        child.interrupt()
+        result = child.finish()
+    assert result.code == 130, result.err
+    assert f"interrupted: nothing written to {out}" in result.err
+    assert list(tmp_path.iterdir()) == []
