@@ -51,12 +51,17 @@ def record_command(
         help="Serve a live Foxglove view of the run (body in 3D, rewards, decisions, log) on ws://127.0.0.1:PORT; the log's bytes do not change. Use with --realtime to watch (and tutor) at the speed of life.",
     ),
     foxglove_port: int = typer.Option(8765, "--foxglove-port", help="Port of the live Foxglove view (0 picks a free port)."),
+    memory: str = typer.Option(
+        None, "--memory",
+        help="Where the engines read their memory: 'inproc' (in-process, fast, the default) or 'neo4j' (query the live graph). "
+             "Both give the same log. Default: the config's decision.memory.",
+    ),
 ) -> None:
     """Run an experiment: the agent babbles, brainstorms, decides and is rewarded while every event
     goes to an MCAP log and, live, into the Neo4j graph. Ctrl-C ends the run cleanly (the log is complete)."""
     from mhbp.run.record import record, resolve_config
 
-    config = resolve_config(target, sim_seconds=sim_seconds, tutor=tutor, body=body)
+    config = resolve_config(target, sim_seconds=sim_seconds, tutor=tutor, body=body, memory=memory)
     if sets:
         from mhbp.config import overrides
 

@@ -20,6 +20,10 @@ def replay_command(
         help="An experiment name such as experiment-08 (replays the shipped data/logs/experiment-08.mcap) or the path of any .mcap log.",
     ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar and no Decision Engine log; print only the summary and the verdict."),
+    memory: str = typer.Option(
+        None, "--memory",
+        help="Where the replayed engines read their memory: 'inproc' (in-process, the default) or 'neo4j' (the scratch graph). Both must give the log's events.",
+    ),
 ) -> None:
     """Re-run a recorded run from its log alone (config, seed, body, recorded tutor input) and
     compare every event with the log. Prints the Decision Engine's log and a summary; exits 0 when
@@ -33,9 +37,9 @@ def replay_command(
     progress, on_step = (None, None) if quiet else _progress(path)
     if progress is not None:
         with progress:
-            result = replay(path, on_step=on_step)
+            result = replay(path, on_step=on_step, backend=memory)
     else:
-        result = replay(path)
+        result = replay(path, backend=memory)
     if not quiet:
         for text in decision_lines(result.events):
             typer.echo(text)

@@ -174,6 +174,10 @@ class DecisionSection:
     """Experiment 4: after following a path to a reward, brainstorm or babble from there."""
     perceive_when_undecided: bool = False
     """Experiment 8: when no path is followed, babble ``in`` (perceive more) first."""
+    memory: str = "inproc"
+    """Where the engines read their memory: ``inproc`` (the in-process episode memory, no database
+    needed) or ``neo4j`` (the live graph). Both give the same log, so it is how a run is computed,
+    not what it is: it is left out of the run header (``RunConfig.to_dict``)."""
 
 
 @dataclass(frozen=True)
@@ -230,11 +234,16 @@ class RunConfig:
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON-able form (tuples become lists), as written into the run header; each
-        engine's settings are a table of ``engines`` named after the engine."""
+        engine's settings are a table of ``engines`` named after the engine.
+
+        Settings that choose only how a run is computed, never its events (``decision.memory``),
+        are left out, so the header (and the run id) is the same whichever is chosen."""
         data = _plain(dataclasses.asdict(self))
         data["engines"].pop("tables")
         for name, settings in self.engines.tables:
             data["engines"][name] = _plain(dataclasses.asdict(settings))
+        for section, key in HOW_NOT_WHAT:
+            data[section].pop(key, None)
         return data
 
     @classmethod
@@ -243,6 +252,10 @@ class RunConfig:
         from mhbp.config.experiments import config_from_dict
 
         return config_from_dict(data, where=where)
+
+
+HOW_NOT_WHAT: tuple[tuple[str, str], ...] = (("decision", "memory"),)
+"""``(section, key)`` of settings left out of the run header: they cannot change a run's events."""
 
 
 def _plain(value: Any) -> Any:

@@ -2,7 +2,8 @@
 the names are found by :mod:`mhbp.engines.registry`).
 
 An engine reads only what its :class:`EngineContext` gives it — the run config, its own random
-stream, read-only graph queries, a read-only view of the body — and returns events. It never
+stream, the episode memory (``mhbp.engines.memory``: in-process or the live graph, the same
+answers either way), a read-only view of the body — and returns events. It never
 writes the graph, the tables or the log itself.
 """
 
@@ -30,12 +31,23 @@ class EngineContext:
     config: RunConfig
     rng: np.random.Generator
     """The engine's own stream: a child of the run's SeedSequence, chosen by engine name."""
-    graph: GraphReader
+    graph: GraphReader | None
+    """Named queries on the live graph, for an extra engine that needs one the memory lacks
+    (None when the run has no database); the built-in engines read only ``memory``."""
     body: Controller
     """Read-only use: motors, ranges, site positions. Engines never call ``execute``."""
     ids: IdCounter
     settings: Any = None
     """The engine's own settings (an instance of its ``Config`` dataclass, from ``[engines.<name>]``), or None."""
+    memory: Any = None
+    """The episode memory (an ``mhbp.engines.memory.EpisodeMemory``), synced before engines are asked.
+    A context given only ``graph`` reads that graph directly (a ``Neo4jMemory`` with nothing to sync)."""
+
+    def __post_init__(self) -> None:
+        if self.memory is None and self.graph is not None:
+            from mhbp.engines.memory.neo4j import Neo4jMemory
+
+            self.memory = Neo4jMemory(self.graph, sync=lambda: None, window=self.config.decision.state_perceptions)
 
 
 class Engine(Protocol):

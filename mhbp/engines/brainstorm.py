@@ -1,6 +1,6 @@
 """Brainstorm Engine (thesis 3.3.4, figs. 33–34, table 13).
 
-Picks two different macro-actions from memory at random (read from the graph in id order, so
+Picks two different macro-actions from memory at random (read from the episode memory in id order, so
 the pick depends only on the seed), keeps each element of the first with probability 1/2 and at
 most one element of the second (fig. 33), then nudges every numeric parameter by
 ``(randint(0,1) - 0.5) * 2 * brainstorm.nudge`` (fig. 34: ±0.5). The new macro-action's parents
@@ -28,9 +28,8 @@ class BrainstormEngine:
         """Combinations the controller refused to validate (none made)."""
 
     def memory_size(self, direction: str | None = None) -> int:
-        """Macro-actions in the run's graph (flush the projector first); only ``direction`` ones when given."""
-        rows = self.ctx.graph.query("engine_action_count", direction=direction)
-        return int(rows[0]["n"]) if rows else 0
+        """Macro-actions in the run's memory (synced first); only ``direction`` ones when given."""
+        return self.ctx.memory.action_count(direction)
 
     def brainstorm(self, now_ns: int, direction: str | None = None) -> list[Event]:
         """One brainstormed macro-action as ``[MacroActionCreated]``, or ``[]``.
@@ -77,13 +76,13 @@ class BrainstormEngine:
     def _action_at(self, offset: int, direction: str | None = None) -> tuple[int, list[MicroCall]]:
         from mhbp.engines.decision import parse_calls
 
-        rows = self.ctx.graph.query("engine_action_at", offset=offset, direction=direction)
-        if not rows:
+        row = self.ctx.memory.action_at(offset, direction)
+        if row is None:
             from mhbp.errors import GraphError
 
-            raise GraphError(f"brainstorm: no Action at offset {offset} of run {self.ctx.graph.run_id}")
-        action_id = int(rows[0]["id"])
-        return action_id, list(parse_calls(rows[0]["calls"], action_id))
+            raise GraphError(f"brainstorm: no Action at offset {offset} of run {self.ctx.memory.run_id}")
+        action_id = int(row["id"])
+        return action_id, list(parse_calls(row["calls"], action_id))
 
 
 def combine(calls_a: list[MicroCall], calls_b: list[MicroCall], rng: Any) -> list[MicroCall]:

@@ -1,9 +1,9 @@
 """The curiosity engine: an example "Engine X" with intrinsic motivation (thesis 3.3.5, table 12).
 
-Each tick it asks the graph how many distinct perception names the run has perceived; when that
-number grew since its previous tick, it gives an intrinsic reward of ``[engines.curiosity] reward``
+Each tick it asks the episode memory how many distinct perception names the run has perceived;
+when that number grew since its previous tick, it gives an intrinsic reward of ``[engines.curiosity] reward``
 per newly perceived name — a reward for exploring the body, not for pleasing a tutor. It reads
-the graph only through a named query and writes nothing but events.
+only the episode memory (``ctx.memory``) and writes nothing but events.
 
 Enable it with ``[engines] extra = ["curiosity"]``. A new engine is the same: one class with
 ``name``, ``__init__(ctx)``, ``tick(now_ns)`` and, if it has settings, a frozen dataclass ``Config``
@@ -39,8 +39,7 @@ class CuriosityEngine:
         self._known = 0
 
     def tick(self, now_ns: int) -> list[Event]:
-        rows = self.ctx.graph.query("engine_distinct_perception_names")
-        names = int(rows[0]["names"]) if rows else 0
+        names = self.ctx.memory.perception_names()
         new, self._known = names - self._known, max(names, self._known)
         if new <= 0:
             return []

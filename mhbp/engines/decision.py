@@ -1,10 +1,10 @@
 """The Decision Engine (thesis 3.3.6, fig. 39; experiments 3, 4, 8, 9, 11).
 
 Each cycle it classifies the newest perceptions into a State, finds similar past States, asks the
-graph for bounded forward paths from them to Rewards, values every path and either plans to
-replay the best path's macro-actions (when its value beats the cost of doing nothing) or falls
-back as the config says. It reads the graph only through the named ``decision_*`` queries and
-returns events; the agent loop executes the plan and calls :meth:`DecisionEngine.drifted` after
+episode memory for bounded forward paths from them to Rewards, values every path and either plans
+to replay the best path's macro-actions (when its value beats the cost of doing nothing) or falls
+back as the config says. It reads only the episode memory (``mhbp.engines.memory``: in-process,
+or the live graph through the ``decision_*`` queries, one round trip per cycle) and returns events; the agent loop executes the plan and calls :meth:`DecisionEngine.drifted` after
 each step.
 """
 
@@ -19,6 +19,7 @@ from mhbp.config.model import RunConfig
 from mhbp.engines import paths as _paths
 from mhbp.engines import similarity as _similarity
 from mhbp.engines.base import EngineContext
+from mhbp.engines.memory import DecisionInputs, DecisionRequest
 from mhbp.errors import ConfigError, GraphError
 from recorders.events import CandidatePath, DecisionMade, Event, MacroActionCreated, MicroCall, StateCreated
 
@@ -64,6 +65,9 @@ def check_config(config: RunConfig) -> None:
         value = getattr(d, name)
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0:
             raise ConfigError(f"decision.{name} = {value!r} must be a number >= 0")
+    from mhbp.engines.memory import check_kind
+
+    check_kind(d.memory)
     if isinstance(d.max_perception_name_count, bool) or not isinstance(d.max_perception_name_count, int) \
             or d.max_perception_name_count < 0:
         raise ConfigError(
@@ -78,23 +82,29 @@ class DecisionEngine:
 
     def __init__(self, ctx: EngineContext) -> None:
         check_config(ctx.config)
+        if ctx.memory is None:
+            raise ConfigError("the Decision Engine needs an episode memory (EngineContext.memory)")
         self.ctx = ctx
+        self.memory = ctx.memory
         self.d = ctx.config.decision
         self.rel_filter = f"{ctx.config.graph.sequence_rel}>"
+        self._action_count = 0
 
     # ------------------------------------------------------------------ the cycle
 
     def cycle(self, now_ns: int, cycle: int, action_ids: tuple[int, ...]) -> DecisionResult:
         """Create the State, find similar States and paths, value them, decide or fall back."""
-        rows = self._current_rows()
+        rows = self.memory.current_perceptions(self.d.state_perceptions)
         perception_ids, values = _similarity.current_state(rows)
         state_id = self.ctx.ids.next()
         state = StateCreated(
             t_ns=now_ns, state_id=state_id, perception_ids=perception_ids, values=values,
             action_ids=tuple(int(a) for a in action_ids),
         )
-        similar = self._similar_states(values, _similarity.newest_ids(rows), state_id)
-        candidates, steps_of = self._candidates(similar)
+        inputs = self.memory.decision_inputs(self._request(values, _similarity.newest_ids(rows), state_id))
+        self._action_count = inputs.action_count
+        similar = list(inputs.similar)
+        candidates, steps_of = self._candidates(inputs)
         chosen = _paths.choose(candidates, self.d.cost_of_doing_nothing)
         best = candidates[0].value if candidates else None
 
@@ -102,7 +112,7 @@ class DecisionEngine:
         plan: list[PlanStep] = []
         if chosen is not None:
             outcome = "decide"
-            plan, copies = self._plan(now_ns, steps_of[chosen])
+            plan, copies = self._plan(now_ns, steps_of[chosen], inputs)
             reason = self._decided_reason(candidates, chosen, similar)
         else:
             outcome = self._undecided()
@@ -115,71 +125,40 @@ class DecisionEngine:
 
     def drifted(self, expected: dict[str, float]) -> bool:
         """``differTooMuch``: a shared perception differs from the newest reading by more than allowed."""
-        _, current = _similarity.current_state(self._current_rows())
+        _, current = _similarity.current_state(self.memory.current_perceptions(self.d.state_perceptions))
         return _similarity.differs_too_much(expected, current, self.d.differ_too_much)
 
     def after_plan(self) -> str | None:
         """Experiment 4 (``explore_after_policy``): what to do once a plan has been replayed."""
         if not self.d.explore_after_policy:
             return None
+        self._action_count = min(2, self.memory.action_count())
         return self._explore()
 
-    # ------------------------------------------------------------------ getCurrentState / getSimilarStates
+    # ------------------------------------------------------------------ getSimilarStates / getPathsToRewards
 
-    def _current_rows(self) -> list[dict[str, Any]]:
-        return self.ctx.graph.query("decision_current_perceptions", limit=self.d.state_perceptions)
-
-    def _similar_states(self, values: dict[str, float], exclude_ids: tuple[int, ...], state_id: int) -> list[int]:
-        """Past States ranked by their cluster of matching readings (see ``_similarity``).
-
-        At most ``max_similar_states * state_perceptions`` matching readings are clustered, the
+    def _request(self, values: dict[str, float], exclude_ids: tuple[int, ...], state_id: int) -> DecisionRequest:
+        """At most ``max_similar_states * state_perceptions`` matching readings are clustered, the
         newest first, so a cycle's cost stays bounded however long the run has been going."""
-        if not values:
-            return []
-        rows = self.ctx.graph.query(
-            "decision_similar_readings",
-            current=_similarity.search_ranges(values, self.d.similarity_threshold),
-            threshold=float(self.d.similarity_threshold),
+        d = self.d
+        return DecisionRequest(
+            current=_similarity.search_ranges(values, d.similarity_threshold) if values else [],
+            threshold=float(d.similarity_threshold),
             exclude=list(exclude_ids),
-            limit=self.d.max_similar_states * self.d.state_perceptions,
-        )
-        found_rows = rows[0] if rows else {"ids": [], "names": [], "times": []}
-        readings = [
-            _similarity.Reading(int(i), str(n), int(t))
-            for i, n, t in zip(found_rows["ids"], found_rows["names"], found_rows["times"], strict=True)
-        ]
-        window_ns = round(self.d.cluster_window_seconds * 1e9)
-        ranked = _similarity.rank_clusters(_similarity.clusters(readings, window_ns), self.d.max_perception_name_count)
-        found: dict[int, int] = {}
-        picked: list[int] = []
-        chunk = max(2 * self.d.max_similar_states, 16)
-        for start in range(0, len(ranked), chunk):
-            part = ranked[start:start + chunk]
-            points = [{"key": start + i, "t_ns": c.last.t_ns, "id": c.last.id} for i, c in enumerate(part)]
-            found.update({int(r["key"]): int(r["id"]) for r in self.ctx.graph.query("decision_states_after", points=points)})
-            seen = start + len(part)
-            picked = _similarity.pick_states([found.get(i) for i in range(seen)], state_id, self.d.max_similar_states)
-            if len(picked) >= self.d.max_similar_states:
-                break
-        return picked
-
-    # ------------------------------------------------------------------ getPathsToRewards / calculatePathValue
-
-    def _candidates(self, similar: list[int]) -> tuple[list[CandidatePath], list[list[_paths.Step]]]:
-        if not similar:
-            return [], []
-        rows = self.ctx.graph.query(
-            "decision_paths",
-            starts=[{"id": s, "rank": i} for i, s in enumerate(similar)],
+            limit=d.max_similar_states * d.state_perceptions,
+            window_ns=round(d.cluster_window_seconds * 1e9),
+            min_names=d.max_perception_name_count,
+            max_similar=d.max_similar_states,
+            state_id=state_id,
             rel_filter=self.rel_filter,
-            max_hops=self.d.max_hops,
-            cost_per_step=float(self.d.cost_per_step),
-            max_paths=self.d.max_paths,
+            max_hops=d.max_hops,
+            cost_per_step=float(d.cost_per_step),
+            max_paths=d.max_paths,
         )
-        if not rows:
-            return [], []
+
+    def _candidates(self, inputs: DecisionInputs) -> tuple[list[CandidatePath], list[list[_paths.Step]]]:
         built = []
-        for r in rows:
+        for r in inputs.paths:
             nxt = None
             if r["next_state"] is not None:
                 nxt = _paths.NextState(int(r["next_state"]), tuple(int(x) for x in r["next_actions"]))
@@ -191,22 +170,19 @@ class DecisionEngine:
 
     # ------------------------------------------------------------------ the plan
 
-    def _plan(self, now_ns: int, steps: list[_paths.Step]) -> tuple[list[PlanStep], list[Event]]:
-        state_ids = sorted({s for _, s in steps if s is not None})
+    def _plan(self, now_ns: int, steps: list[_paths.Step], inputs: DecisionInputs) -> tuple[list[PlanStep], list[Event]]:
         expected_of = {
-            int(r["id"]): _paths.state_values(r["names"] or [], r["values"] or [])
-            for r in self.ctx.graph.query("decision_state_values", ids=state_ids)
+            sid: _paths.state_values(r["names"] or [], r["values"] or []) for sid, r in inputs.state_values.items()
         }
-        actions = {int(a["id"]): a for a in self.ctx.graph.query("decision_actions", ids=sorted({a for a, _ in steps}))}
         plan: list[PlanStep] = []
         events: list[Event] = []
         for original, after in steps:
             expected = expected_of.get(after, {}) if after is not None else {}
-            row = actions.get(original)
+            row = inputs.actions.get(original)
             if row is None:
                 raise GraphError(
-                    f"run {self.ctx.graph.run_id}: the chosen path replays macro-action {original}, "
-                    "but the graph has no Action node with that id",
+                    f"run {self.memory.run_id}: the chosen path replays macro-action {original}, "
+                    "but the memory has no Action with that id",
                     hint="re-project the run's log (mhbp project) so every Action is in the graph",
                 )
             calls = parse_calls(row["calls"], original)
@@ -221,8 +197,7 @@ class DecisionEngine:
     # ------------------------------------------------------------------ fallbacks and reasons
 
     def _explore(self) -> str:
-        rows = self.ctx.graph.query("decision_action_count")
-        return "brainstorm" if rows and int(rows[0]["n"]) >= 2 else "babble"
+        return "brainstorm" if self._action_count >= 2 else "babble"
 
     def _undecided(self) -> str:
         if self.d.perceive_when_undecided:

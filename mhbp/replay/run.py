@@ -128,18 +128,25 @@ def replay(
     keep_scratch: bool = False,
     observers: Iterable[object] = (),
     memory: MemoryFactory = graph_memory,
+    backend: str | None = None,
 ) -> ReplayResult:
     """Replay the log at ``path``; see the module docstring. Raises :class:`ReplayMismatchError`
     (before replaying) on a version or body mismatch; a divergence is in the result.
     ``keep_scratch`` leaves the scratch graph (run key :func:`scratch_run_id`) for the caller to inspect and drop;
     ``observers`` watch the re-run (see :mod:`mhbp.run.session`; they see the logged header);
-    ``memory`` builds what it remembers into (default: the scratch graph)."""
+    ``memory`` builds what it remembers into (default: the scratch graph);
+    ``backend`` chooses the engines' episode memory (``inproc`` or ``neo4j``; default the config's,
+    which a header never names: both give the same events)."""
     from recorders.reader import open_log
 
     path = Path(path)
     reader = open_log(path)
     header, status = reader.header, reader.status()
     config, body = preflight(header, str(path))
+    if backend is not None:
+        from mhbp.run.options import override
+
+        config = override(config, memory=backend)
     logged = list(reader.events())
     result = ReplayResult(path, header, status, len(logged), 1, None, [header])
     notes = result.notes

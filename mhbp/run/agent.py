@@ -13,14 +13,15 @@ Each loop step happens at one simulation instant ``now`` and always moves time f
    ``run.micro_action_seconds``), or, with nothing queued, the simulation advances to the next
    timer.
 
-Every event goes to the log writer and then to the live graph projector; the projector is
-flushed before any engine reads the graph (Decision cycle, drift check, brainstorm pick), so the
-graph an engine sees after event *k* is the offline projection of the first *k* events.
+Every event goes to the log writer, then to the engines' episode memory and the live graph
+projector; the memory is synced (``EpisodeMemory.sync``) before any engine reads it (Decision
+cycle, drift check, brainstorm pick), so what an engine sees after event *k* is the offline
+projection of the first *k* events, whichever backend (``decision.memory``) serves it.
 
 Macro-actions wait in two queues, the Decision Engine's (a plan's first step, fallbacks) and
 the timers' (baseline babbling and brainstorm); when both hold work the controller takes from
 them in turn, one macro-action each, so neither starves the other. The steps of a plan run back
-to back: after each one the projector is flushed and ``drifted(expected)`` asked; on drift the
+to back: after each one the memory is synced and ``drifted(expected)`` asked; on drift the
 rest of the plan is dropped and the next cycle runs at the next Decision tick. A tick is skipped
 while a plan runs or while the previous cycle's fallback macro-actions have not started yet. A timer does not add to its queue while ``MAX_PENDING``
 macro-actions already wait there (it skips that tick), so the backlog stays bounded.
@@ -97,7 +98,8 @@ class Agent:
         controller: Controller,
         writer: EventSink,
         projector: LiveProjector,
-        graph: GraphReader,
+        graph: GraphReader | None,
+        memory: Any = None,
         ids: IdCounter | None = None,
         inputs: InputSource | None = None,
         stop: Callable[[], bool] | None = None,
@@ -109,6 +111,13 @@ class Agent:
         self.writer = writer
         self.projector = projector
         self.graph = graph
+        if memory is None:
+            from mhbp.engines.memory import open_memory
+
+            memory = open_memory(config.decision.memory, window=config.decision.state_perceptions,
+                                 graph=graph, sync=projector.flush)
+        self.memory = memory
+        """The engines' episode memory (``mhbp.engines.memory``), fed every event, synced before reads."""
         self.ids = ids if ids is not None else IdCounter()
         self.inputs = inputs
         self.stop = stop or (lambda: False)
@@ -118,7 +127,7 @@ class Agent:
         self._advance_log = getattr(writer, "advance", None)
         self._exec_rng = named_stream(seed, "controller")
 
-        engines = build_engines(config, seed, graph, controller, self.ids)
+        engines = build_engines(config, seed, graph, controller, self.ids, memory)
         self.babbling: Any = engines.babbling
         self.brainstorm: Any = engines.brainstorm
         self.understanding = engines.understanding
@@ -178,6 +187,7 @@ class Agent:
         return index
 
     def _emit_indexed(self, index: int, event: Event) -> None:
+        self.memory.process_event(index, event)
         self.projector.process_event(index, event)
         self.stats.count(event)
 
@@ -213,13 +223,13 @@ class Agent:
                 self._tick_extra(name, engine, now)
 
     def _tick_extra(self, name: str, engine: Any, now: int) -> None:
-        """An extra engine's tick: it may read the graph (flushed first); a macro-action it makes
+        """An extra engine's tick: it may read the memory (synced first); a macro-action it makes
         waits in the timers' queue, any other event (e.g. an intrinsic reward) is logged at once."""
         self.timers.every(extra_timer(name), ns(self.config.engines.interval_seconds), now)
         if len(self._timed) >= MAX_PENDING:
             self.stats.skipped_ticks[name] += 1
             return
-        self.projector.flush()
+        self.memory.sync()
         self._queue_action(list(engine.tick(now)), urgent=False)
 
     def _tick_joints(self, now: int) -> None:
@@ -243,7 +253,7 @@ class Agent:
             self.stats.skipped_ticks["brainstorm"] += 1
             self.timers.after("brainstorm", ns(b.interval_seconds), now)
             return
-        self.projector.flush()
+        self.memory.sync()
         made = self._queue_action(self.brainstorm.brainstorm(now), urgent=False)
         self.timers.after("brainstorm", ns(b.interval_seconds + (b.pausing if made else 0.0)), now)
 
@@ -267,7 +277,7 @@ class Agent:
     def _cycle(self, now: int) -> None:
         assert self.decision is not None
         self._cycle_waiting = False
-        self.projector.flush()
+        self.memory.sync()
         started = tuple(self._started_since_state)
         self._started_since_state.clear()
         result = self.decision.cycle(now, self.stats.cycles + 1, started)
@@ -309,7 +319,7 @@ class Agent:
         a disabled engine (``brainstorm.enabled`` / ``babbling.enabled`` false) is not asked."""
         made = False
         if self.config.brainstorm.enabled:
-            self.projector.flush()
+            self.memory.sync()
             made = self._queue_action(self.brainstorm.brainstorm(now, direction=self._explore_direction()), urgent=True)
         if not made:
             self._fallback_babble(now, self._explore_direction())
@@ -320,7 +330,7 @@ class Agent:
     def _job_done(self, job: _Job, now: int) -> None:
         if job.plan is not None:
             self.stats.plan_steps_done += 1
-            self.projector.flush()
+            self.memory.sync()
             if self.decision.drifted(job.expected or {}):
                 self.stats.drifts += 1
                 self._plan_active = False

@@ -20,13 +20,15 @@ def resolve_config(
     sim_seconds: float | None = None,
     tutor: str | None = None,
     body: str | None = None,
+    memory: str | None = None,
 ) -> RunConfig:
     """The run config of ``target`` (experiment name or TOML path) with the command-line overrides."""
-    return override(load_config(target), sim_seconds=sim_seconds, tutor=tutor, body=body)
+    return override(load_config(target), sim_seconds=sim_seconds, tutor=tutor, body=body, memory=memory)
 
 
-def override(config: RunConfig, *, sim_seconds: float | None = None, tutor: str | None = None, body: str | None = None) -> RunConfig:
-    """``config`` with ``run.sim_seconds``, ``tutor.kind`` and ``body.path`` replaced when given."""
+def override(config: RunConfig, *, sim_seconds: float | None = None, tutor: str | None = None, body: str | None = None,
+             memory: str | None = None) -> RunConfig:
+    """``config`` with ``run.sim_seconds``, ``tutor.kind``, ``body.path`` and ``decision.memory`` replaced when given."""
     if sim_seconds is not None:
         if isinstance(sim_seconds, bool) or not isinstance(sim_seconds, (int, float)) or not (
             math.isfinite(sim_seconds) and sim_seconds > 0
@@ -39,6 +41,11 @@ def override(config: RunConfig, *, sim_seconds: float | None = None, tutor: str 
         config = dataclasses.replace(config, tutor=dataclasses.replace(config.tutor, kind=tutor))
     if body is not None:
         config = dataclasses.replace(config, body=dataclasses.replace(config.body, path=str(body)))
+    if memory is not None:
+        from mhbp.engines.memory import check_kind
+
+        check_kind(memory, "--memory")
+        config = dataclasses.replace(config, decision=dataclasses.replace(config.decision, memory=memory))
     if config.tutor.kind not in TUTOR_KINDS:
         raise ConfigError(f"tutor.kind = {config.tutor.kind!r} is not one of {', '.join(TUTOR_KINDS)}")
     return config

@@ -2,9 +2,11 @@
 
 A :class:`Session` is built from the resolved config, the seed, the loaded body, the run header,
 the external inputs and two sinks — the event writer (the log file, or replay's checking sink)
-and the run's :class:`Memory` (the live graph it writes and its engines read). It builds the
-controller, the id counter and the :class:`~mhbp.run.agent.Agent` (which builds the engines),
-and runs the loop; the caller closes the run with :meth:`Session.end`.
+and the run's :class:`Memory` (the live graph it writes). It builds the controller, the id
+counter and the :class:`~mhbp.run.agent.Agent` (which builds the engines and their episode
+memory: ``decision.memory`` = ``inproc``, in-process, or ``neo4j``, this graph's reader with the
+live projector's flush as its sync), and runs the loop; the caller closes the run with
+:meth:`Session.end`.
 
 The memory is the hook for another backend: ``record(..., memory=factory)`` and
 ``replay(..., memory=factory)`` take a :data:`MemoryFactory` in place of :func:`graph_memory`.

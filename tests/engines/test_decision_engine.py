@@ -28,24 +28,27 @@ def db(neo4j_driver, neo4j_settings):
 
 
 class Env:
-    """One test's run: ``env(episode, cfg)`` writes it and returns an engine over it."""
+    """One test's run: ``env(episode, cfg)`` writes it and returns an engine over it (reading the
+    memory backend the test is parametrised with)."""
 
-    def __init__(self, driver, database: str, run_id: str) -> None:
-        self.driver, self.database, self.run_id = driver, database, run_id
+    def __init__(self, driver, database: str, run_id: str, memory: str) -> None:
+        self.driver, self.database, self.run_id, self.memory = driver, database, run_id, memory
+        self.written: RunConfig | None = None
 
     def __call__(self, episode: g.Episode, cfg: RunConfig):
         g.write(self.driver, self.database, self.run_id, cfg, episode)
+        self.written = cfg
         return self.engine(cfg, episode)
 
     def engine(self, cfg: RunConfig, episode: g.Episode):
         """Another engine over the same graph (fresh id counter after the episode's ids)."""
-        return g.engine(self.driver, self.database, self.run_id, cfg, episode)
+        return g.engine(self.driver, self.database, self.run_id, cfg, episode, memory=self.memory, written=self.written)
 
 
-@pytest.fixture()
-def graph(db, run_id):
-    """An :class:`Env`; the run is deleted afterwards."""
-    env = Env(db[0], db[1], run_id)
+@pytest.fixture(params=["inproc", "neo4j"])
+def graph(db, run_id, request):
+    """An :class:`Env` for each memory backend; the run is deleted afterwards."""
+    env = Env(db[0], db[1], run_id, request.param)
     yield env
     g.delete(db[0], db[1], run_id)
 

@@ -72,16 +72,21 @@ class Episode:
         return rid
 
 
-def write(driver: neo4j.Driver, database: str, run_id: str, config: RunConfig, episode: Episode) -> None:
-    """Project the episode's events into the graph with the real projector (header first)."""
-    from projections.graph import GraphProjector
-
+def stream(run_id: str, config: RunConfig, episode: Episode) -> list[Event]:
+    """The episode as a log would hold it: a header, then the events in time order."""
     header = RunStarted(
         t_ns=0, run_id=run_id, experiment="test", seed=0, config=config.to_dict(),
         body_name="none", body_sha256="0" * 64, versions={},
     )
+    return [header, *sorted(episode.events, key=lambda e: e.t_ns)]
+
+
+def write(driver: neo4j.Driver, database: str, run_id: str, config: RunConfig, episode: Episode) -> None:
+    """Project the episode's events into the graph with the real projector (header first)."""
+    from projections.graph import GraphProjector
+
     projector = GraphProjector(driver, database)
-    for index, event in enumerate([header, *sorted(episode.events, key=lambda e: e.t_ns)]):
+    for index, event in enumerate(stream(run_id, config, episode)):
         projector.process_event(index, event)
     projector.flush()
 
@@ -91,14 +96,26 @@ def delete(driver: neo4j.Driver, database: str, run_id: str) -> None:
         session.run(cypher.load("decision_fixture_delete"), {"run": run_id}).consume()
 
 
-def engine(driver: neo4j.Driver, database: str, run_id: str, config: RunConfig, episode: Episode) -> DecisionEngine:
-    """A Decision Engine over the run, numbering new nodes after the episode's last id."""
+def engine(driver: neo4j.Driver, database: str, run_id: str, config: RunConfig, episode: Episode,
+           memory: str | None = None, written: RunConfig | None = None) -> DecisionEngine:
+    """A Decision Engine over the run, numbering new nodes after the episode's last id.
+
+    ``memory`` (default the config's ``decision.memory``): ``neo4j`` reads the graph :func:`write`
+    built; ``inproc`` is fed the same events (header first, in time order), with the header of
+    ``written`` (the config the graph was written with; default ``config``)."""
     import numpy as np
 
+    from mhbp.engines.memory import open_memory
+
+    kind = memory or config.decision.memory
+    reader = GraphReader(driver, database, run_id)
+    mem = open_memory(kind, window=config.decision.state_perceptions, graph=reader, sync=lambda: None)
+    for index, event in enumerate(stream(run_id, written or config, episode)):
+        mem.process_event(index, event)
     ctx = base.EngineContext(
-        config=config, rng=np.random.default_rng(0), graph=GraphReader(driver, database, run_id),
+        config=config, rng=np.random.default_rng(0), graph=reader,
         body=None,  # type: ignore[arg-type]  # the Decision Engine never reads the body
-        ids=IdCounter(episode.ids.peek),
+        ids=IdCounter(episode.ids.peek), memory=mem,
     )
     return DecisionEngine(ctx)
 

@@ -101,7 +101,8 @@ def test_a_memory_factory_replaces_the_graph_memory_in_record_and_replay(tmp_pat
         made.append((rid, key, reader))
         return dataclasses.replace(memory, reader=reader)
 
-    config = resolve_config("experiment-08", sim_seconds=3, tutor="scripted")
+    # the neo4j episode memory, so the engines read the graph through the factory's reader
+    config = resolve_config("experiment-08", sim_seconds=3, tutor="scripted", memory="neo4j")
     db = neo4j_settings.database
     plain, counted = tmp_path / "plain.mcap", tmp_path / "counted.mcap"
     record(config, 5, out=plain, driver=neo4j_driver, database=db, run_id=run_id, handle_sigint=False)
@@ -110,7 +111,7 @@ def test_a_memory_factory_replaces_the_graph_memory_in_record_and_replay(tmp_pat
     assert counted.read_bytes() == plain.read_bytes()
     assert [(rid, key) for rid, key, _ in made] == [(run_id, None)]
     assert made[0][2].calls, "the engines read the run's memory through the factory's reader"
-    result = replay(counted, driver=neo4j_driver, database=db, memory=counting)
+    result = replay(counted, driver=neo4j_driver, database=db, memory=counting, backend="neo4j")
     assert result.ok
     assert made[1][0] == run_id and made[1][1].startswith(f"replay-{run_id}-p")
     assert made[1][2].calls == made[0][2].calls, "the replay asks the same questions"

@@ -1,0 +1,64 @@
+"""A Decision cycle's reads composed from the single queries (the in-process backend's way;
+the Neo4j backend does the same in one statement, ``cypher/decision_cycle.cypher``)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from mhbp.engines import similarity as _similarity
+from mhbp.engines.memory import DecisionInputs, DecisionRequest
+
+
+def gather(memory: Any, req: DecisionRequest) -> DecisionInputs:
+    """Similar States (see ``similarity``), their paths, and the States and Actions on them."""
+    inputs = DecisionInputs(similar=similar_states(memory, req), action_count=min(2, memory.action_count()))
+    if not inputs.similar:
+        return inputs
+    inputs.paths = memory.paths(
+        [{"id": s, "rank": i} for i, s in enumerate(inputs.similar)],
+        req.rel_filter, req.max_hops, req.cost_per_step, req.max_paths,
+    )
+    state_ids, action_ids = path_ids(inputs.paths)
+    inputs.state_values = {int(r["id"]): r for r in memory.state_values(state_ids)}
+    inputs.actions = {int(r["id"]): r for r in memory.actions(action_ids)}
+    return inputs
+
+
+def similar_states(memory: Any, req: DecisionRequest) -> list[int]:
+    """Past States ranked by their cluster of matching readings (see ``similarity``)."""
+    if not req.current:
+        return []
+    found_rows = memory.similar_readings(req.current, req.threshold, req.exclude, req.limit)
+    readings = [
+        _similarity.Reading(int(i), str(n), int(t))
+        for i, n, t in zip(found_rows["ids"], found_rows["names"], found_rows["times"], strict=True)
+    ]
+    ranked = _similarity.rank_clusters(_similarity.clusters(readings, req.window_ns), req.min_names)
+    found: dict[int, int] = {}
+    picked: list[int] = []
+    chunk = max(2 * req.max_similar, 16)
+    for start in range(0, len(ranked), chunk):
+        part = ranked[start:start + chunk]
+        points = [{"key": start + i, "t_ns": c.last.t_ns, "id": c.last.id} for i, c in enumerate(part)]
+        found.update({int(r["key"]): int(r["id"]) for r in memory.states_after(points)})
+        seen = start + len(part)
+        picked = _similarity.pick_states([found.get(i) for i in range(seen)], req.state_id, req.max_similar)
+        if len(picked) >= req.max_similar:
+            break
+    return picked
+
+
+def path_ids(rows: list[dict[str, Any]]) -> tuple[list[int], list[int]]:
+    """Ids of the States (after each start, and each next State) and of the Actions the path rows name, ascending."""
+    states: set[int] = set()
+    actions: set[int] = set()
+    for r in rows:
+        states.update(int(n) for n in r["node_ids"][1:])
+        if r["next_state"] is not None:
+            states.add(int(r["next_state"]))
+        for listed in r["action_lists"]:
+            actions.update(int(a) for a in listed)
+        actions.update(int(a) for a in r["next_actions"])
+        if r["end_action"] is not None:
+            actions.add(int(r["end_action"]))
+    return sorted(states), sorted(actions)
