@@ -97,16 +97,24 @@ def terminate(pid: int, home: Path, timeout: float) -> bool:
 
 
 _ERROR_LINE = re.compile(r"ERROR|Error|Exception|Caused by:|Invalid|Unrecognized|[Cc]ould not|[Ff]ailed")
+_JVM_NOISE = re.compile(r"^\[[0-9.]+s\]\[(warning|info|debug|trace)\]")
+"""The JVM's own unified-logging lines (``[4.9s][warning][cds] …``): class-archive chatter, never the cause."""
+_TELLING = re.compile(r"\bERROR\b|Exception|memory", re.IGNORECASE)
 
 
 def last_error(log: Path, limit: int = 400) -> str:
-    """The most telling error at the end of a server log (the root cause if there is one), or ``""``."""
+    """The line of a server log that explains why it stopped (the root cause if there is one), or ``""``.
+
+    JVM warnings (a first start without a class archive prints hundreds of ``[warning][cds]`` lines
+    after the server's own error) are skipped; a line naming an error, an exception or memory is
+    preferred to one that merely looks like a failure."""
     try:
-        lines = log.read_text(errors="replace").splitlines()[-400:]
+        lines = log.read_text(errors="replace").splitlines()[-2000:]
     except OSError:
         return ""
-    found = [line.strip() for line in lines if _ERROR_LINE.search(line)]
+    found = [line.strip() for line in lines if not _JVM_NOISE.match(line.strip()) and _ERROR_LINE.search(line)]
     causes = [line for line in found if line.startswith("Caused by:")]
     if causes:
         return causes[-1][:limit]
-    return " | ".join(found[-2:])[:limit]
+    telling = [line for line in found if _TELLING.search(line)]
+    return " | ".join((telling or found)[-2:])[:limit]

@@ -187,6 +187,48 @@ def test_server_that_dies_at_start_names_its_log(tmp_path: Path) -> None:
     assert not neo4j_server.server_status(cfg).running
 
 
+def _cache_without_class_archive(base: Path) -> Path:
+    """A cache holding the installed jars (linked, not copied) but no class archive: a first start."""
+    from mhbp.graphdb.install import ensure_installed, install_root
+
+    installed = ensure_installed(paths.cache_dir(), lambda _m: None).root
+    cache = base / "cache"
+    root = install_root(cache)
+    root.mkdir(parents=True)
+    for entry in installed.iterdir():
+        if entry.name != "cds":
+            (root / entry.name).symlink_to(entry)
+    return cache
+
+
+def test_first_start_that_dies_quotes_the_cause_not_the_class_archive_warnings(tmp_path: Path) -> None:
+    cfg = replace(_config(tmp_path), pagecache="200g", cache=_cache_without_class_archive(tmp_path))
+    with pytest.raises(ServerError, match="stopped while starting") as caught:
+        neo4j_server.start_server(cfg, progress=lambda _m: None)
+    assert "[warning][cds]" in cfg.console_log.read_text()  # the JVM did print its archive chatter
+    assert "memory" in caught.value.message.lower()
+    assert "[cds]" not in caught.value.message
+
+
+def test_error_picker_skips_jvm_warnings_in_a_real_first_start_log() -> None:
+    from mhbp.graphdb.proc import last_error
+
+    sample = Path(__file__).parent / "data" / "console-first-start-no-cds.log"
+    reason = last_error(sample)
+    assert reason.startswith("2026-12-15 08:56:48.621+0000 ERROR Invalid memory configuration"), reason
+    assert "[cds]" not in reason
+
+
+def test_error_picker_prefers_the_root_cause_and_an_error_line(tmp_path: Path) -> None:
+    from mhbp.graphdb.proc import last_error
+
+    log = tmp_path / "console.log"
+    log.write_text("INFO starting\nWARN could not find optional plugin\nERROR Failed to bind port\n[1.0s][warning][cds] Skipping x: Failed verification\n")
+    assert last_error(log) == "ERROR Failed to bind port"
+    log.write_text("ERROR boom\njava.lang.RuntimeException: outer\nCaused by: java.io.IOException: disk\n[2.0s][warning][cds] noise\n")
+    assert last_error(log) == "Caused by: java.io.IOException: disk"
+
+
 @pytest.mark.slow
 def test_stop_then_reset(server: ServerConfig) -> None:
     pid = neo4j_server.server_status(server).pid
