@@ -117,8 +117,13 @@ def read_password(cfg: ServerConfig) -> str:
     return password
 
 
+_ENV_ALLOWED = ("PATH", "HOME", "JAVA_HOME", "LANG", "LANGUAGE", "TZ", "TMPDIR", "USER", "LOGNAME")
+"""Variables of the caller the server's JVM may see (plus ``LC_*``); nothing else, never ``NEO4J_PASSWORD``."""
+
+
 def _neo4j_env(cfg: ServerConfig) -> dict[str, str]:
-    env = dict(os.environ)
+    """A minimal environment for the JVM: the allow-listed variables of the caller, and the server's home."""
+    env = {k: v for k, v in os.environ.items() if k in _ENV_ALLOWED or k.startswith("LC_")}
     env["NEO4J_HOME"] = str(cfg.home)
     env["NEO4J_CONF"] = str(cfg.conf_dir)
     return env

@@ -229,6 +229,23 @@ def test_error_picker_prefers_the_root_cause_and_an_error_line(tmp_path: Path) -
     assert last_error(log) == "Caused by: java.io.IOException: disk"
 
 
+def test_server_gets_a_minimal_environment_without_secrets(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("NEO4J_PASSWORD", "caller-secret-1234")
+    monkeypatch.setenv("MHBP_TEST_UNRELATED", "x")
+    monkeypatch.setenv("LC_ALL", "C.UTF-8")
+    cfg = _config(tmp_path)
+    status = neo4j_server.start_server(cfg, progress=lambda _m: None)
+    try:
+        raw = Path(f"/proc/{status.pid}/environ").read_bytes()
+        env = dict(item.split("=", 1) for item in raw.decode(errors="replace").split("\0") if "=" in item)
+    finally:
+        neo4j_server.stop_server(cfg)
+    assert "caller-secret-1234" not in raw.decode(errors="replace")
+    assert "NEO4J_PASSWORD" not in env and "MHBP_TEST_UNRELATED" not in env
+    assert env["NEO4J_HOME"] == str(cfg.home) and env["LC_ALL"] == "C.UTF-8" and env["PATH"] == os.environ["PATH"]
+    assert set(env) <= {*neo4j_server._ENV_ALLOWED, "NEO4J_HOME", "NEO4J_CONF"} | {k for k in env if k.startswith("LC_")}
+
+
 @pytest.mark.slow
 def test_stop_then_reset(server: ServerConfig) -> None:
     pid = neo4j_server.server_status(server).pid
