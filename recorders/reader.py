@@ -22,6 +22,11 @@ from mhbp.errors import LogCorruptError, LogError
 from recorders import _format as fmt
 from recorders._layout import Layout, locate
 from recorders._mcap_io import DAMAGED, Incomplete, Source, chunk_records, read_record
+
+OUT_OF_ORDER = (
+    "the events are not numbered and ordered as mHBP's writer writes them, so the file was edited "
+    "or written by another program; `mhbp log recover` cannot repair that: record the run again"
+)
 from recorders.events import Event, RunEnded, RunStarted, decode
 
 
@@ -71,9 +76,7 @@ class LogReader:
         for offset, index, kind, t_ns, data in self._records():
             event = self._decode(offset, index, kind, data)
             if event.t_ns != t_ns:
-                raise self._corrupt(offset, f"event {index} says t_ns={event.t_ns} but is logged at {t_ns}")
-            if isinstance(event, RunStarted) != (index == 0):
-                raise self._corrupt(offset, f"event {index} is a {kind}; only event 0 is the run header")
+                raise self._corrupt(offset, f"event {index} says t_ns={event.t_ns} but is logged at {t_ns}", OUT_OF_ORDER)
             yield index, event
 
     def raw(self) -> Iterator[tuple[int, str, int, bytes]]:
@@ -104,9 +107,12 @@ class LogReader:
                     if kind is None:
                         raise src.corrupt(offset, f"event {index} is on unknown channel {record.channel_id}")
                     if record.sequence != index:
-                        raise src.corrupt(offset, f"event {index} carries sequence number {record.sequence}")
+                        raise src.corrupt(offset, f"event {index} carries sequence number {record.sequence}", OUT_OF_ORDER)
                     if record.log_time < last_t:
-                        raise src.corrupt(offset, f"event {index} goes back in time ({record.log_time} < {last_t} ns)")
+                        raise src.corrupt(offset, f"event {index} goes back in time ({record.log_time} < {last_t} ns)", OUT_OF_ORDER)
+                    if (kind == RunStarted.KIND) != (index == 0):  # here, so info, cat and project agree
+                        what = "not the run header" if index == 0 else "only event 0 is the run header"
+                        raise src.corrupt(offset, f"event {index} is a {kind}; {what}", OUT_OF_ORDER)
                     last_t = record.log_time
                     yield offset, index, kind, record.log_time, record.data
                     index += 1
@@ -115,8 +121,8 @@ class LogReader:
                     self._layout.end, f"the summary counts {self._layout.message_count} events, the chunks hold {index}"
                 )
 
-    def _corrupt(self, offset: int, what: str) -> LogCorruptError:
-        return LogCorruptError(f"{self.path}, byte {offset}: {what}", hint=DAMAGED)
+    def _corrupt(self, offset: int, what: str, hint: str = DAMAGED) -> LogCorruptError:
+        return LogCorruptError(f"{self.path}, byte {offset}: {what}", hint=hint)
 
     def _decode(self, offset: int, index: int, kind: str, data: bytes) -> Event:
         try:
