@@ -9,6 +9,7 @@ from typing import Any
 import typer
 
 from mhbp.config import schema
+from mhbp.config.fields import field_ranges
 from mhbp.config.model import RunConfig
 from mhbp.config.experiments import config_diff, list_experiments, load_chain
 
@@ -47,8 +48,12 @@ def _toml_value(value: Any) -> str:
     return json.dumps(list(value) if isinstance(value, tuple) else value)
 
 
+def _range_note(ranges: dict, key: str) -> str:
+    return f"  # in {ranges[key]}" if key in ranges else ""
+
+
 def render_config(config: RunConfig) -> str:
-    """The resolved config as TOML text (every section, every key)."""
+    """The resolved config as TOML text (every section, every key; a numeric key's range as a comment)."""
     lines = [
         f"# resolved config of {config.experiment}",
         f"description = {_toml_value(config.description)}",
@@ -57,12 +62,14 @@ def render_config(config: RunConfig) -> str:
     for name in schema.section_types():
         lines.append(f"\n[{name}]")
         section = getattr(config, name)
+        ranges = field_ranges(type(section))
         for key in schema.field_types(name):
-            lines.append(f"{key} = {_toml_value(getattr(section, key))}")
+            lines.append(f"{key} = {_toml_value(getattr(section, key))}{_range_note(ranges, key)}")
     for engine, settings in config.engines.tables:
         lines.append(f"\n[engines.{engine}]")
+        ranges = field_ranges(type(settings))
         for f in dataclasses.fields(settings):
-            lines.append(f"{f.name} = {_toml_value(getattr(settings, f.name))}")
+            lines.append(f"{f.name} = {_toml_value(getattr(settings, f.name))}{_range_note(ranges, f.name)}")
     return "\n".join(lines)
 
 

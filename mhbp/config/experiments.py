@@ -76,6 +76,8 @@ def read_experiment(path: Path) -> ExperimentInfo:
         match = re.search(r"\(at line (\d+), column (\d+)\)", str(exc))
         at = f"{where}:{match.group(1)}:{match.group(2)}" if match else where
         raise ConfigError(f"{at}: not valid TOML: {exc}", hint="fix the syntax at that line") from None
+    except RecursionError:
+        raise ConfigError(f"{where}: not valid TOML: arrays or tables nested too deeply", hint="a config needs at most a few levels") from None
     sections = schema.section_types()
     changes: dict[str, dict[str, Any]] = {}
     meta: dict[str, str] = {}

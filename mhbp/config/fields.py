@@ -17,6 +17,36 @@ SUBTABLES = "subtables"
 """Field metadata key of a dataclass field that is not a key of its table (``EnginesSection.tables``)."""
 
 
+RANGE = "range"
+"""Field metadata key of a numeric field's :class:`Range`."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Range:
+    """The values a numeric setting accepts: ``low ≤ value ≤ high`` (``low < value`` when ``low_open``)."""
+
+    low: float
+    high: float
+    low_open: bool = False
+
+    def __contains__(self, value: float) -> bool:
+        above = value > self.low if self.low_open else value >= self.low
+        return above and value <= self.high
+
+    def __str__(self) -> str:
+        return f"{'(' if self.low_open else '['}{self.low:g}, {self.high:g}]"
+
+
+def ranged(default: float, low: float, high: float, *, low_open: bool = False) -> Any:
+    """A dataclass field with ``default`` whose values must lie in ``Range(low, high, low_open)``."""
+    return dataclasses.field(default=default, metadata={RANGE: Range(low, high, low_open)})
+
+
+def field_ranges(cls: type) -> dict[str, Range]:
+    """Key → documented range of every numeric field of dataclass ``cls``."""
+    return {f.name: f.metadata[RANGE] for f in dataclasses.fields(cls) if RANGE in f.metadata}
+
+
 def dataclass_types(cls: type) -> dict[str, Any]:
     """Key → type annotation of the table a dataclass describes (fields marked ``SUBTABLES`` left out)."""
     hints = typing.get_type_hints(cls)
@@ -71,6 +101,7 @@ def check_fields(where: str, label: str, cls: type, table: Any) -> dict[str, Any
     if not isinstance(table, dict):
         raise ConfigError(f"{where}: '{label}' must be a table ([{label}]), got {table!r} ({type_name(table)})")
     types = dataclass_types(cls)
+    ranges = field_ranges(cls)
     out: dict[str, Any] = {}
     for key, value in table.items():
         if key not in types:
@@ -84,4 +115,7 @@ def check_fields(where: str, label: str, cls: type, table: Any) -> dict[str, Any
             raise ConfigError(
                 f"{where}: [{label}] {key} must be {describe(types[key])}, got {value!r} ({type_name(value)})"
             ) from None
+        allowed = ranges.get(key)
+        if allowed is not None and out[key] not in allowed:
+            raise ConfigError(f"{where}: [{label}] {key} = {value!r} is out of range: it must be in {allowed}")
     return out

@@ -8,6 +8,12 @@ rebuilds it from there (``RunConfig.from_dict()``).
 Sections map one-to-one to TOML tables: ``[run]``, ``[body]``, ``[micro_actions]``,
 ``[pain]``, ``[perception]``, ``[babbling]``, ``[brainstorm]``, ``[tutor]``,
 ``[decision]``, ``[graph]``, ``[engines]`` (with one table per engine, ``[engines.<name>]``).
+
+Every numeric field has a documented range (``ranged(default, low, high)``, a
+:class:`~mhbp.config.fields.Range` in the field's metadata; ``mhbp experiments show`` prints it
+beside each value and :func:`~mhbp.config.fields.check_fields` checks it): a value outside it is
+refused when the config is read, so a config that validates also runs and ends. An engine's own
+``Config`` dataclass gives its numbers ranges the same way.
 """
 
 from __future__ import annotations
@@ -16,7 +22,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
-from mhbp.config.fields import SUBTABLES
+from mhbp.config.fields import SUBTABLES, ranged
 
 ALL_FUNCTIONS = (
     "function_0001",
@@ -33,15 +39,15 @@ ALL_FUNCTIONS = (
 class RunSection:
     """Timing of the simulation."""
 
-    sim_seconds: float = 60.0
+    sim_seconds: float = ranged(60.0, 0, 86_400, low_open=True)
     """How long a recording runs, in simulated seconds."""
-    timestep: float = 0.002
+    timestep: float = ranged(0.002, 1e-4, 0.01)
     """MuJoCo's fixed integration step, in seconds."""
-    micro_action_seconds: float = 0.25
+    micro_action_seconds: float = ranged(0.25, 0.01, 60.0)
     """Simulation time one micro-action takes (motors need time to move)."""
-    joint_state_hz: float = 5.0
+    joint_state_hz: float = ranged(5.0, 0, 100.0)
     """Rate of JointStates events, for viewing only."""
-    flush_seconds: float = 1.0
+    flush_seconds: float = ranged(1.0, 0.01, 3_600.0)
     """The log's chunks are closed at least this often in simulation time."""
 
 
@@ -61,13 +67,13 @@ class MicroActionsSection:
     """Motors that ``out`` micro-actions may move; empty = every motor (experiment 10: right arm)."""
     in_motors: tuple[str, ...] = ()
     """Motors that ``in`` micro-actions may perceive; empty = every motor."""
-    relative_step: float = 0.5
+    relative_step: float = ranged(0.5, 0, 10.0)
     """Largest |delta| (radians) that function_0007 draws for a relative move."""
     f0007_keeps_position: bool = False
     """Thesis bug fixed in experiment 8: False = function_0007 does not update the controller's remembered position."""
     f0007_perceives: bool = False
     """Experiment 8: function_0007 also calls function_0005 on the motor it moved."""
-    wait_seconds: float = 0.5
+    wait_seconds: float = ranged(0.5, 0, 60.0)
     """Default duration of function_0004 (do nothing)."""
 
 
@@ -75,9 +81,9 @@ class MicroActionsSection:
 class PainSection:
     recorded: bool = False
     """Thesis bug fixed in experiment 7: False = pain is felt (clipped) but no pain Reward is recorded."""
-    penalty: float = -0.5
+    penalty: float = ranged(-0.5, -1_000.0, 0)
     """Value of the pain Reward for a commanded position outside a joint's range."""
-    painless_reward: float = 0.0
+    painless_reward: float = ranged(0.0, 0, 1_000.0)
     """Automatic reward for a move without pain; experiment 9 sets +0.5 (0 = off)."""
 
 
@@ -85,7 +91,7 @@ class PainSection:
 class PerceptionSection:
     """The attention mechanism: what is perceived, how much."""
 
-    per_cycle: int = 0
+    per_cycle: int = ranged(0, 0, 100)
     """Extra motor perceptions the agent takes every Decision Engine cycle (experiment 5 raises it)."""
     focus: tuple[str, ...] = ()
     """PerceptionFocus (table 11): motors perceived first; empty = any."""
@@ -97,14 +103,14 @@ class BabblingSection:
     mode: str = "repeat"
     """``repeat``: one micro-action, same parameters, n times (fig. 32). ``in_out`` (experiment 7):
     ``out`` repeats one micro-action with fresh random parameters, ``in`` combines different perceptions."""
-    interval_seconds: float = 2.0
+    interval_seconds: float = ranged(2.0, 0, 86_400.0)
     """Own timer of the baseline (uncoordinated with the Decision Engine); 0 = only when asked."""
-    min_repeat: int = 2
-    max_repeat: int = 5
+    min_repeat: int = ranged(2, 1, 100)
+    max_repeat: int = ranged(5, 1, 100)
     """n in fig. 32 is drawn from [min_repeat, max_repeat]; also MacroActionMaxSize for babbling."""
-    decrease_rate: float = 0.0
+    decrease_rate: float = ranged(0.0, 0, 10.0)
     """BabblingDecreaseRate (table 11): the babbling timer's interval grows by this factor per babble."""
-    in_weight: float = 1.0
+    in_weight: float = ranged(1.0, 0, 1_000.0)
     """Relative weight of each ``in`` (perception) micro-action when babbling draws the micro-action
     to repeat; every ``out`` micro-action weighs 1. Experiment 5 raises it ("increase ... the
     frequency of perception micro-actions"); 1 = uniform draw over the enabled micro-actions."""
@@ -113,13 +119,13 @@ class BabblingSection:
 @dataclass(frozen=True)
 class BrainstormSection:
     enabled: bool = True
-    interval_seconds: float = 3.0
+    interval_seconds: float = ranged(3.0, 0, 86_400.0)
     """Own timer of the baseline; 0 = only when asked."""
-    nudge: float = 0.5
+    nudge: float = ranged(0.5, 0, 100.0)
     """Numeric parameters change by ``randint(0,1) - 0.5`` times ``2 * nudge`` (fig. 34: ±0.5)."""
-    pausing: float = 0.0
+    pausing: float = ranged(0.0, 0, 86_400.0)
     """BrainstormingPausing (table 11): simulated seconds the engine rests after each brainstorm."""
-    max_size: int = 8
+    max_size: int = ranged(8, 1, 100)
     """MacroActionMaxSize (table 11) for brainstormed macro-actions."""
 
 
@@ -129,44 +135,44 @@ class TutorSection:
 
     kind: str = "scripted"
     """``scripted`` (seeded, deterministic), ``human`` (local socket) or ``none``."""
-    reward: float = 1.0
+    reward: float = ranged(1.0, -1_000.0, 1_000.0)
     """Tutor reward (experiment 4: 10)."""
-    penalty: float = -1.0
+    penalty: float = ranged(-1.0, -1_000.0, 1_000.0)
     """Tutor penalty (experiment 4: -10)."""
     task: str = "right_hand_above_head"
     """What the scripted tutor rewards."""
-    probability: float = 1.0
+    probability: float = ranged(1.0, 0, 1.0)
     """Chance that the scripted tutor reacts when it checks and the task is met: 1 = every time (a
     consistent supervisor, experiments before 11); experiment 11 sets 0.5, the thesis's "sometimes"."""
     penalize_otherwise: bool = False
     """Scripted tutor also gives the penalty when the task is not met."""
-    interval_seconds: float = 1.0
+    interval_seconds: float = ranged(1.0, 0, 86_400.0)
     """How often the scripted tutor looks at the body."""
 
 
 @dataclass(frozen=True)
 class DecisionSection:
     enabled: bool = True
-    interval_seconds: float = 1.0
+    interval_seconds: float = ranged(1.0, 0, 86_400.0)
     """Simulation time between Decision Engine cycles."""
-    cost_of_doing_nothing: float = -1.0
+    cost_of_doing_nothing: float = ranged(-1.0, -1_000.0, 1_000.0)
     """A path is followed only if its value beats this."""
-    cost_per_step: float = 0.0
+    cost_per_step: float = ranged(0.0, 0, 1_000.0)
     """Discount per relationship of a path (experiment 3)."""
-    max_hops: int = 10
+    max_hops: int = ranged(10, 1, 100)
     """Longest path searched from a similar state to a reward (experiment 4: 50, experiment 9: 10)."""
-    similarity_threshold: float = 0.01
+    similarity_threshold: float = ranged(0.01, 0, 1_000.0)
     """Per-perception |difference| under which two readings count as similar (experiment 11: 0.1)."""
-    max_perception_name_count: int = 0
+    max_perception_name_count: int = ranged(0, 0, 1_000)
     """A similar past state must share at least this many perception names (experiment 4: 5)."""
-    cluster_window_seconds: float = 2.0
+    cluster_window_seconds: float = ranged(2.0, 0, 86_400.0)
     """Similar readings within this time window form one cluster; the most populated wins."""
-    state_perceptions: int = 100
+    state_perceptions: int = ranged(100, 1, 10_000)
     """DecisionEngineStateNodes (table 11): newest perceptions that make a State."""
-    max_similar_states: int = 50
-    max_paths: int = 200
+    max_similar_states: int = ranged(50, 1, 10_000)
+    max_paths: int = ranged(200, 1, 10_000)
     """Bound on candidate paths considered per cycle."""
-    differ_too_much: float = 0.5
+    differ_too_much: float = ranged(0.5, 0, 1_000.0)
     """Max |difference| of a perception between expected and actual state before the plan is dropped."""
     explore_when_undecided: bool = False
     """Experiment 2: when no path is followed, brainstorm (or babble if nothing to brainstorm)."""
@@ -188,7 +194,7 @@ class EnginesSection:
     """Engines to run, each named by a registered name (e.g. ``curiosity``), an entry point of the
     group ``mhbp.engines`` or ``"package.module:Class"`` (see ``mhbp.engines.registry``); each runs
     on its own timer after the built-in engines, in this order."""
-    interval_seconds: float = 1.0
+    interval_seconds: float = ranged(1.0, 0.01, 86_400.0)
     """Simulation time between two ticks of each extra engine."""
     tables: tuple[tuple[str, Any], ...] = field(default=(), metadata={SUBTABLES: True})
     """Each engine's own settings, ``(engine name, its Config instance)`` by name: the

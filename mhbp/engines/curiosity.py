@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from mhbp.config.fields import ranged
 from mhbp.engines.base import EngineContext
 from recorders.events import Event, FeedbackGiven
 
@@ -23,7 +24,7 @@ from recorders.events import Event, FeedbackGiven
 class CuriosityConfig:
     """``[engines.curiosity]``."""
 
-    reward: float = 0.1
+    reward: float = ranged(0.1, -1_000.0, 1_000.0)
     """Intrinsic reward per perception name perceived for the first time."""
 
 

@@ -7,7 +7,8 @@ import math
 from pathlib import Path
 
 from mhbp.config.experiments import load_config
-from mhbp.config.model import RunConfig
+from mhbp.config.fields import field_ranges
+from mhbp.config.model import RunConfig, RunSection
 from mhbp.errors import ConfigError, LogError, did_you_mean
 from mhbp.ids import run_id_problem
 
@@ -30,10 +31,11 @@ def override(config: RunConfig, *, sim_seconds: float | None = None, tutor: str 
              memory: str | None = None) -> RunConfig:
     """``config`` with ``run.sim_seconds``, ``tutor.kind``, ``body.path`` and ``decision.memory`` replaced when given."""
     if sim_seconds is not None:
+        allowed = field_ranges(RunSection)["sim_seconds"]
         if isinstance(sim_seconds, bool) or not isinstance(sim_seconds, (int, float)) or not (
-            math.isfinite(sim_seconds) and sim_seconds > 0
+            math.isfinite(sim_seconds) and sim_seconds in allowed
         ):
-            raise ConfigError(f"--sim-seconds {sim_seconds!r} must be a positive number of simulated seconds")
+            raise ConfigError(f"--sim-seconds {sim_seconds!r} must be a number of simulated seconds in {allowed}")
         config = dataclasses.replace(config, run=dataclasses.replace(config.run, sim_seconds=float(sim_seconds)))
     if tutor is not None:
         if tutor not in TUTOR_KINDS:
