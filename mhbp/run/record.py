@@ -8,7 +8,7 @@ What recording adds to the session: the log file, the human tutor's socket, Ctrl
 ``--realtime`` pacing.
 
 The log is written to ``LOG.partial`` and renamed to ``LOG`` only when the run ended cleanly
-(completed, or interrupted with Ctrl-C); a crash leaves the readable ``.partial`` and never
+(completed, or interrupted with Ctrl-C or SIGTERM); a crash leaves the readable ``.partial`` and never
 touches an existing ``LOG``.
 """
 
@@ -155,9 +155,14 @@ def _any_of(*checks: Callable[[], bool] | None) -> Callable[[], bool]:
     return lambda: any(c() for c in live)
 
 
+_STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+"""Ctrl-C, and what ``kill``, ``timeout`` and ``docker stop`` send: both end a recording cleanly."""
+
+
 @contextmanager
 def _interrupt_flag(enabled: bool):
-    """First Ctrl-C asks the loop to stop at the next micro-action boundary; a second one raises."""
+    """A first Ctrl-C or SIGTERM asks the loop to stop at the next micro-action boundary (the log
+    gets its ``run_ended`` and footer); a second one raises."""
     flag = threading.Event()
     if not enabled or threading.current_thread() is not threading.main_thread():
         yield flag.is_set
@@ -168,8 +173,9 @@ def _interrupt_flag(enabled: bool):
             raise KeyboardInterrupt
         flag.set()
 
-    previous = signal.signal(signal.SIGINT, handler)
+    previous = {sig: signal.signal(sig, handler) for sig in _STOP_SIGNALS}
     try:
         yield flag.is_set
     finally:
-        signal.signal(signal.SIGINT, previous)
+        for sig, old in previous.items():
+            signal.signal(sig, old)

@@ -88,3 +88,25 @@ def test_a_killed_recorder_leaves_a_readable_partial(tmp_path, run_id, cleanup, 
     events, status = read_events(partial)
     assert not status.complete and events[0].run_id == run_id
     assert len(events) > 1 and not isinstance(events[-1], RunEnded)
+
+
+def test_sigterm_ends_a_recording_as_cleanly_as_ctrl_c(tmp_path, run_id, cleanup, neo4j_env) -> None:
+    """What ``timeout``, ``kill`` and ``docker stop`` send: the log is complete and ends with run_ended."""
+    cleanup.append(run_id)
+    out = tmp_path / "termed.mcap"
+    partial = Path(str(out) + ".partial")
+    proc = subprocess.Popen([*MHBP, "record", "baseline", "--realtime", "--sim-seconds", "600", "-q", "-o", str(out), "--run-id", run_id],
+                            env=_env(tmp_path, neo4j_env), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        _wait_for(partial, proc, "partial log")
+        time.sleep(2.0)  # a few simulated seconds
+        proc.send_signal(signal.SIGTERM)
+        stdout, stderr = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, stderr
+    assert "(interrupted)" in stdout and "Traceback" not in stderr
+    assert out.exists() and not partial.exists()
+    events, status = read_events(out)
+    assert status.complete and isinstance(events[-1], RunEnded) and events[-1].reason == "interrupted"
