@@ -17,6 +17,7 @@ All of this depends only on the events, never on the wall clock: same events, sa
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 from pathlib import Path
@@ -131,6 +132,13 @@ class LogWriter:
             os.fsync(self._file.fileno())
         finally:
             self._closed = True
+            self._file.close()
+
+    def abandon(self) -> None:
+        """Close the file without finishing it (after a write failed, e.g. a full disk): what reached
+        the disk stays readable as a truncated log. Idempotent; never raises ``OSError``."""
+        self._closed = True
+        with contextlib.suppress(OSError):
             self._file.close()
 
     def __enter__(self) -> LogWriter:

@@ -3,6 +3,14 @@
 ``NEO4J_URI`` / ``NEO4J_USERNAME`` / ``NEO4J_PASSWORD`` / ``NEO4J_DATABASE`` select any Neo4j 5
 server (``neo4j+s://`` for Aura or a cluster). Without ``NEO4J_URI`` the local server managed by
 ``mhbp db`` is used (see ``mhbp.neo4j_server``).
+
+A server that goes away is reported, not waited for: a connection attempt gives up after
+``CONNECT_TIMEOUT_S``, a managed transaction (which retries transient errors and deadlocks
+quietly) after ``RETRY_TIME_S`` of retrying, and taking a connection from the pool after
+``ACQUIRE_TIMEOUT_S``; so a recording whose server dies ends with one line within about 15 s
+(the retries back off exponentially, so the last wait may pass ``RETRY_TIME_S``). The driver's
+own log lines (retry warnings spread over several lines) are silenced; what fails for good is
+raised and reported in one line.
 """
 
 from __future__ import annotations
@@ -13,6 +21,26 @@ from dataclasses import dataclass
 import neo4j
 
 from mhbp.errors import ConfigError, Neo4jUnavailableError
+
+CONNECT_TIMEOUT_S = 5.0
+"""Longest wait for one TCP/Bolt connection (the driver's ``connection_timeout``)."""
+RETRY_TIME_S = 5.0
+"""Longest time a managed transaction retries transient failures (``max_transaction_retry_time``)."""
+ACQUIRE_TIMEOUT_S = 20.0
+"""Longest wait for a connection from the pool (``connection_acquisition_timeout``)."""
+
+
+def quiet_driver_logs() -> None:
+    """Keep the driver's log records (retry warnings, defunct-connection errors) off stderr.
+
+    A handler on the ``neo4j`` logger stops Python's last-resort printing; an application that
+    configures logging still receives them through the root logger."""
+    import logging
+
+    logger = logging.getLogger("neo4j")
+    if not any(isinstance(h, logging.NullHandler) for h in logger.handlers):
+        logger.addHandler(logging.NullHandler())
+
 
 BOLT_SCHEMES = ("bolt", "bolt+s", "bolt+ssc", "neo4j", "neo4j+s", "neo4j+ssc")
 
@@ -61,7 +89,11 @@ def open_driver(settings: Neo4jSettings) -> neo4j.Driver:
             hint="e.g. NEO4J_URI=bolt://127.0.0.1:7687, or neo4j+s://… for Aura",
         )
     try:
-        driver = neo4j.GraphDatabase.driver(settings.uri, auth=(settings.username, settings.password))
+        quiet_driver_logs()
+        driver = neo4j.GraphDatabase.driver(
+            settings.uri, auth=(settings.username, settings.password), connection_timeout=CONNECT_TIMEOUT_S,
+            max_transaction_retry_time=RETRY_TIME_S, connection_acquisition_timeout=ACQUIRE_TIMEOUT_S,
+        )
     except (neo4j.exceptions.ConfigurationError, ValueError) as exc:
         raise ConfigError(f"NEO4J_URI {settings.uri!r} is not usable: {' '.join(str(exc).split())}") from None
     try:

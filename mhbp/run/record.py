@@ -14,6 +14,7 @@ touches an existing ``LOG``.
 
 from __future__ import annotations
 
+import errno
 import math
 import os
 import signal
@@ -28,6 +29,7 @@ from typing import Any
 from mhbp.body import load_body
 from mhbp.config.engine_tables import complete as complete_engine_settings
 from mhbp.config.model import RunConfig
+from mhbp.errors import GraphError, LogError, MhbpError, Neo4jUnavailableError
 from mhbp.graphdb.connect import driver_or_open
 from mhbp.run.header import make_header
 from mhbp.run.options import check_output, check_run_id, check_seed, partial_path, resolve_config
@@ -105,7 +107,10 @@ def record(
                 inputs=inputs if inputs is not None else server, stop=_any_of(interrupted, stop),
                 pace=pacer, on_step=on_step, observers=observers,
             )
-            writer = sink.inner = LogWriter(partial, header, flush_seconds=config.run.flush_seconds)
+            try:
+                writer = sink.inner = LogWriter(partial, header, flush_seconds=config.run.flush_seconds)
+            except OSError as exc:
+                raise LogError(f"cannot start the log {partial}: {exc.strerror or exc}", hint="free some space or choose another -o") from None
             if on_start is not None:
                 on_start(header, partial)
             wall0 = time.perf_counter()
@@ -114,12 +119,23 @@ def record(
             try:
                 stats = session.run()
             except BaseException as exc:
-                reason = "interrupted" if isinstance(exc, KeyboardInterrupt) else f"error: {type(exc).__name__}: {exc}"
-                _close(writer, session, RunEnded(t_ns=session.time_ns, reason=reason[:500]))
-                if isinstance(exc, KeyboardInterrupt):
-                    os.replace(partial, out)
-                raise
-            _close(writer, session, session.ended_event())
+                failure = _io_failure(exc, partial, writer)
+                if failure is None:
+                    reason = "interrupted" if isinstance(exc, KeyboardInterrupt) else f"error: {type(exc).__name__}: {exc}"
+                    _close(writer, session, RunEnded(t_ns=session.time_ns, reason=reason[:500]))
+                    if isinstance(exc, KeyboardInterrupt):
+                        os.replace(partial, out)
+                    raise
+                _end_after(failure, writer, session, RunEnded(t_ns=session.time_ns, reason=f"error: {failure}"[:500]))
+                raise failure from None
+            try:
+                _close(writer, session, session.ended_event())
+            except BaseException as exc:
+                failure = _io_failure(exc, partial, writer)
+                if failure is None:
+                    raise
+                _end_after(failure, writer, session, None)
+                raise failure from None
             wall = time.perf_counter() - wall0
         os.replace(partial, out)
         return RecordResult(out, header, stats, wall, session.flush_seconds, completed=stats.ended == "completed")
@@ -128,14 +144,50 @@ def record(
             driver.close()
 
 
-def _close(writer: LogWriter, session: Session, ended: RunEnded) -> None:
-    """Append ``RunEnded`` to the log and the live graph, finish the file."""
+def _close(writer: LogWriter, session: Session, ended: RunEnded, *, graph: bool = True) -> None:
+    """Append ``RunEnded`` to the log and (unless ``graph`` is False) the live graph, finish the file."""
     try:
         index = writer.count
         writer.close(ended)
-        session.end(index, ended)
+        if graph:
+            session.end(index, ended)
+        else:
+            session.stats.events += 1
     finally:
         writer.close()
+
+
+def _io_failure(exc: BaseException, partial: Path, writer: LogWriter) -> MhbpError | None:
+    """The one-line error for a full disk or a lost Neo4j server during a recording, else None.
+
+    Both name the partial log, which keeps every event written before the failure."""
+    if isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT):
+        return LogError(
+            f"the disk is full: the recording stopped at event {writer.count}; the partial log is kept as {partial}",
+            hint=f"free some space, then 'mhbp log recover {partial} OUT' completes what it holds",
+        )
+    import neo4j
+
+    if isinstance(exc, GraphError):
+        text, hint = exc.message, exc.hint
+    elif isinstance(exc, (neo4j.exceptions.ServiceUnavailable, neo4j.exceptions.SessionExpired)):
+        text, hint = f"lost the Neo4j server: {exc}", "start the server again (or fix NEO4J_URI)"
+    else:
+        return None
+    one_line = " ".join(str(text).split())  # the driver's text spans lines
+    return Neo4jUnavailableError(f"{one_line}; the recording stopped and its log is kept as {partial}", hint=hint)
+
+
+def _end_after(failure: MhbpError, writer: LogWriter, session: Session, ended: RunEnded | None) -> None:
+    """Finish the log after ``failure``, never through the graph: on a full disk write nothing more
+    (what is on disk stays readable), else append ``ended`` and the footer when the disk takes them."""
+    if isinstance(failure, LogError) or ended is None:
+        writer.abandon()
+        return
+    try:
+        _close(writer, session, ended, graph=False)
+    except OSError:
+        writer.abandon()
 
 
 class _LateSink:

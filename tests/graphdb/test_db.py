@@ -274,3 +274,44 @@ def test_bad_port_variable(tmp_path: Path) -> None:
     assert result.code != 0
     assert "MHBP_BOLT_PORT='bolt' is not a TCP port" in result.output
     assert not (tmp_path / "mhbp").exists()
+
+
+def test_a_recording_whose_server_dies_ends_with_one_line_naming_its_log(tmp_path: Path) -> None:
+    """Neo4j killed mid-run: the recorder gives up after its bounded retries (see mhbp.graphdb.connect),
+    prints one line without the driver's retry warnings, and keeps the partial log (exit code 2)."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from recorders.events import RunEnded
+    from recorders.reader import read_events
+
+    cfg = _config(tmp_path)
+    status = neo4j_server.start_server(cfg, progress=lambda _m: None)
+    out = tmp_path / "doomed.mcap"
+    partial = Path(str(out) + ".partial")
+    env = {**os.environ, "NEO4J_URI": status.uri, "NEO4J_USERNAME": "neo4j", "NEO4J_PASSWORD": neo4j_server.read_password(cfg),
+           "XDG_DATA_HOME": str(tmp_path / "child")}
+    mhbp = str(Path(sys.executable).with_name("mhbp"))
+    proc = subprocess.Popen([mhbp, "record", "baseline", "--realtime", "--sim-seconds", "600", "-q", "-o", str(out), "--run-id", "doomed"],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not partial.exists() and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert partial.exists(), proc.stderr.read() if proc.poll() is not None else "no partial log"
+        time.sleep(2.0)  # some simulated seconds projected live
+        os.kill(status.pid, signal.SIGKILL)
+        _, stderr = proc.communicate(timeout=180)  # a hang guard, not a timing check
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        neo4j_server.stop_server(cfg)
+    assert proc.returncode == 2, stderr
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), stderr
+    assert "Neo4j" in lines[0] and str(partial) in lines[0] and "retried" not in stderr and "Traceback" not in stderr
+    events, _ = read_events(partial)
+    assert events[0].run_id == "doomed" and len(events) > 1
+    assert isinstance(events[-1], RunEnded) and events[-1].reason.startswith("error: ")

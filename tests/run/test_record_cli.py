@@ -110,3 +110,28 @@ def test_sigterm_ends_a_recording_as_cleanly_as_ctrl_c(tmp_path, run_id, cleanup
     assert out.exists() and not partial.exists()
     events, status = read_events(out)
     assert status.complete and isinstance(events[-1], RunEnded) and events[-1].reason == "interrupted"
+
+
+def test_a_full_disk_ends_the_recording_with_one_line_and_keeps_the_partial_log(tmp_path, run_id, cleanup, neo4j_env) -> None:
+    """A real full filesystem (a 200 kB tmpfs, unmounted afterwards): exit 2, one line naming the
+    partial log, no traceback; the partial log reads back as a truncated log."""
+    if os.geteuid() != 0:
+        pytest.skip("mounting a tmpfs needs root")
+    cleanup.append(run_id)
+    tiny = tmp_path / "tiny"
+    tiny.mkdir()
+    subprocess.run(["mount", "-t", "tmpfs", "-o", "size=200k", "tmpfs", str(tiny)], check=True)
+    try:
+        out = tiny / "run.mcap"
+        done = subprocess.run([*MHBP, "record", "baseline", "--sim-seconds", "600", "-q", "-o", str(out), "--run-id", run_id],
+                              env=_env(tmp_path, neo4j_env), capture_output=True, text=True, timeout=300)
+        partial = Path(str(out) + ".partial")
+        assert done.returncode == 2, done.stderr
+        lines = done.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("error: the disk is full"), done.stderr
+        assert str(partial) in lines[0] and "Traceback" not in done.stderr
+        assert partial.exists() and not out.exists()
+        events, status = read_events(partial)
+        assert not status.complete and events[0].run_id == run_id and len(events) > 10
+    finally:
+        subprocess.run(["umount", str(tiny)], check=True)
