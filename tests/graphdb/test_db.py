@@ -201,6 +201,7 @@ def _cache_without_class_archive(base: Path) -> Path:
     return cache
 
 
+@pytest.mark.slow
 def test_first_start_that_dies_quotes_the_cause_not_the_class_archive_warnings(tmp_path: Path) -> None:
     cfg = replace(_config(tmp_path), pagecache="200g", cache=_cache_without_class_archive(tmp_path))
     with pytest.raises(ServerError, match="stopped while starting") as caught:
@@ -229,6 +230,7 @@ def test_error_picker_prefers_the_root_cause_and_an_error_line(tmp_path: Path) -
     assert last_error(log) == "Caused by: java.io.IOException: disk"
 
 
+@pytest.mark.slow
 def test_server_gets_a_minimal_environment_without_secrets(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("NEO4J_PASSWORD", "caller-secret-1234")
     monkeypatch.setenv("MHBP_TEST_UNRELATED", "x")
@@ -276,6 +278,7 @@ def test_bad_port_variable(tmp_path: Path) -> None:
     assert not (tmp_path / "mhbp").exists()
 
 
+@pytest.mark.slow
 def test_a_recording_whose_server_dies_ends_with_one_line_naming_its_log(tmp_path: Path) -> None:
     """Neo4j killed mid-run: the recorder gives up after its bounded retries (see mhbp.graphdb.connect),
     prints one line without the driver's retry warnings, and keeps the partial log (exit code 2)."""

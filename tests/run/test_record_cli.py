@@ -90,6 +90,7 @@ def test_a_killed_recorder_leaves_a_readable_partial(tmp_path, run_id, cleanup, 
     assert len(events) > 1 and not isinstance(events[-1], RunEnded)
 
 
+@pytest.mark.slow
 def test_sigterm_ends_a_recording_as_cleanly_as_ctrl_c(tmp_path, run_id, cleanup, neo4j_env) -> None:
     """What ``timeout``, ``kill`` and ``docker stop`` send: the log is complete and ends with run_ended."""
     cleanup.append(run_id)
@@ -112,6 +113,7 @@ def test_sigterm_ends_a_recording_as_cleanly_as_ctrl_c(tmp_path, run_id, cleanup
     assert status.complete and isinstance(events[-1], RunEnded) and events[-1].reason == "interrupted"
 
 
+@pytest.mark.slow
 def test_a_full_disk_ends_the_recording_with_one_line_and_keeps_the_partial_log(tmp_path, run_id, cleanup, neo4j_env) -> None:
     """A real full filesystem (a 200 kB tmpfs, unmounted afterwards): exit 2, one line naming the
     partial log, no traceback; the partial log reads back as a truncated log."""
