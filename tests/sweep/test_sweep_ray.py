@@ -122,8 +122,10 @@ def test_an_interrupted_sweep_resumes_and_records_only_the_missing_tasks(plan, r
 
 
 def test_a_task_with_a_bad_value_is_reported_and_the_rest_complete(experiment, tmp_path, neo4j_driver, neo4j_settings) -> None:
+    # a value the config accepts but the babbling engine refuses when the task builds it (numbers
+    # out of their documented range are refused already when the sweep is planned)
     out = tmp_path / "bad"
-    plan = plan_sweep(str(experiment), SEEDS, ["decision.max_hops=3,0"], sim_seconds=SIM)
+    plan = plan_sweep(str(experiment), SEEDS, ["babbling.mode=repeat,wild"], sim_seconds=SIM)
     lines: list[str] = []
     with pytest.raises(SweepFailed, match="2 of 4 task") as info:
         run_sweep(plan, out, workers=2, progress=False, echo=lines.append)
@@ -131,19 +133,19 @@ def test_a_task_with_a_bad_value_is_reported_and_the_rest_complete(experiment, t
     doc = json.loads((out / "sweep.json").read_text())
     by_value = {}
     for entry in doc["tasks"]:
-        by_value.setdefault(entry["set"]["decision.max_hops"], []).append(entry)
-    assert [e["status"] for e in by_value[3]] == ["done", "done"]
-    assert [e["status"] for e in by_value[0]] == ["failed", "failed"]
-    for entry in by_value[0]:
-        assert entry["error"] == "decision.max_hops = 0 must be a whole number >= 1"
+        by_value.setdefault(entry["set"]["babbling.mode"], []).append(entry)
+    assert [e["status"] for e in by_value["repeat"]] == ["done", "done"]
+    assert [e["status"] for e in by_value["wild"]] == ["failed", "failed"]
+    for entry in by_value["wild"]:
+        assert entry["error"].startswith("babbling.mode = 'wild' is not a babbling mode"), entry["error"]
         assert not (out / entry["log"]).exists()
-        assert f"failed {entry['run_id']}: decision.max_hops = 0 must be a whole number >= 1" in lines
-    for entry in by_value[3]:
+        assert f"failed {entry['run_id']}: {entry['error']}" in lines
+    for entry in by_value["repeat"]:
         assert open_log(out / entry["log"]).status().ended == "completed"
     assert any(line.startswith("sweep: 4 task(s)") and "2 done, 2 failed" in line for line in lines)
     from projections.fingerprint import graph_drop
 
-    for entry in by_value[3]:
+    for entry in by_value["repeat"]:
         graph_drop(neo4j_driver, neo4j_settings.database, entry["run_id"])
 
 
