@@ -279,42 +279,37 @@ def test_bad_port_variable(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.mujoco  # the child records a simulated body
 def test_a_recording_whose_server_dies_ends_with_one_line_naming_its_log(tmp_path: Path) -> None:
     """Neo4j killed mid-run: the recorder gives up after its bounded retries (see mhbp.graphdb.connect),
     prints one line without the driver's retry warnings, and keeps the partial log (exit code 2)."""
     import signal
-    import subprocess
-    import sys
-    import time
 
     from recorders.events import RunEnded
     from recorders.reader import read_events
+    from tests.harness import spawn
 
     cfg = _config(tmp_path)
     status = neo4j_server.start_server(cfg, progress=lambda _m: None)
     out = tmp_path / "doomed.mcap"
     partial = Path(str(out) + ".partial")
-    env = {**os.environ, "NEO4J_URI": status.uri, "NEO4J_USERNAME": "neo4j", "NEO4J_PASSWORD": neo4j_server.read_password(cfg),
-           "XDG_DATA_HOME": str(tmp_path / "child")}
-    mhbp = str(Path(sys.executable).with_name("mhbp"))
-    proc = subprocess.Popen([mhbp, "record", "baseline", "--realtime", "--sim-seconds", "600", "-q", "-o", str(out), "--run-id", "doomed"],
-                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    env = {"NEO4J_URI": status.uri, "NEO4J_USERNAME": "neo4j", "NEO4J_PASSWORD": neo4j_server.read_password(cfg),
+           "NEO4J_DATABASE": "neo4j", "XDG_DATA_HOME": str(tmp_path / "child")}
+
+    def projected() -> bool:  # some events written live into the doomed server's graph
+        with open_driver(Neo4jSettings(status.uri, "neo4j", env["NEO4J_PASSWORD"])) as driver:
+            records, _, _ = driver.execute_query(load("graph_position"), run="doomed", database_="neo4j")
+        return bool(records) and records[0]["position"] is not None and records[0]["position"] > 5
+
     try:
-        deadline = time.monotonic() + 120
-        while not partial.exists() and proc.poll() is None and time.monotonic() < deadline:
-            time.sleep(0.1)
-        assert partial.exists(), proc.stderr.read() if proc.poll() is not None else "no partial log"
-        time.sleep(2.0)  # some simulated seconds projected live
-        os.kill(status.pid, signal.SIGKILL)
-        _, stderr = proc.communicate(timeout=180)  # a hang guard, not a timing check
+        with spawn("record", "baseline", "--realtime", "--sim-seconds", "600", "-q", "-o", out, "--run-id", "doomed", env=env) as child:
+            child.wait_for(projected, "events projected into the graph")
+            os.kill(status.pid, signal.SIGKILL)
+            done = child.finish()  # bounded by the harness; the recorder's own bound is about 15 s
     finally:
-        if proc.poll() is None:
-            proc.kill()
         neo4j_server.stop_server(cfg)
-    assert proc.returncode == 2, stderr
-    lines = stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: "), stderr
-    assert "Neo4j" in lines[0] and str(partial) in lines[0] and "retried" not in stderr and "Traceback" not in stderr
+    line = done.one_error_line()
+    assert done.code == 2 and "Neo4j" in line and str(partial) in line and "retried" not in done.err
     events, _ = read_events(partial)
     assert events[0].run_id == "doomed" and len(events) > 1
     assert isinstance(events[-1], RunEnded) and events[-1].reason.startswith("error: ")

@@ -10,11 +10,9 @@ from pathlib import Path
 
 import pytest
 from mcap.writer import CompressionType, Writer
-from typer.testing import CliRunner
-
-from mhbp.cli.app import app
 from recorders.events import encode
 from tests.factories.samples import sample_header
+from tests.harness import invoke
 
 
 def _foreign_log(path: Path, rows: list[tuple[str, str, dict]], sequences: list[int]) -> Path:
@@ -48,14 +46,11 @@ CASES = {
 def test_every_command_refuses_it_and_none_advises_recover(tmp_path: Path, case: str) -> None:
     rows, sequences, what = CASES[case]
     log = _foreign_log(tmp_path / "odd.mcap", rows, sequences)
-    runner = CliRunner()
-    for args in (["log", "info", str(log)], ["log", "cat", str(log)],
-                 ["log", "recover", str(log), str(tmp_path / "fixed.mcap")],
-                 ["project", str(log), "--no-neo4j", "--tables", str(tmp_path / "tables"), "--no-progress"]):
-        result = runner.invoke(app, args)
-        assert result.exit_code == 2, (args, result.output)
-        lines = [line for line in result.output.splitlines() if line.startswith("error:")]
-        assert len(lines) == 1 and what in lines[0], (args, result.output)
-        assert "cannot repair" in lines[0] and "keeps the chunks before the damage" not in lines[0], (args, lines)
+    for args in (["log", "info", log], ["log", "cat", log], ["log", "recover", log, tmp_path / "fixed.mcap"],
+                 ["project", log, "--no-neo4j", "--tables", tmp_path / "tables", "--no-progress"]):
+        result = invoke(*args)
+        assert result.code == 2, (args, result.output)
+        line = result.one_error_line()
+        assert what in line and "cannot repair" in line and "keeps the chunks before the damage" not in line, (args, line)
     assert not (tmp_path / "fixed.mcap").exists()
     assert not list(tmp_path.glob("tables/**/*.parquet"))

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import signal
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -96,18 +99,13 @@ def test_sigterm_ends_a_recording_as_cleanly_as_ctrl_c(tmp_path, run_id, cleanup
     cleanup.append(run_id)
     out = tmp_path / "termed.mcap"
     partial = Path(str(out) + ".partial")
-    proc = subprocess.Popen([*MHBP, "record", "baseline", "--realtime", "--sim-seconds", "600", "-q", "-o", str(out), "--run-id", run_id],
-                            env=_env(tmp_path, neo4j_env), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        _wait_for(partial, proc, "partial log")
-        time.sleep(2.0)  # a few simulated seconds
-        proc.send_signal(signal.SIGTERM)
-        stdout, stderr = proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == 130, stderr
-    assert "(interrupted)" in stdout and "Traceback" not in stderr
+    with spawn("record", "baseline", "--realtime", "--sim-seconds", "600", "-q", "-o", out, "--run-id", run_id,
+               env={**neo4j_env, "XDG_DATA_HOME": str(tmp_path / "data")}) as proc:
+        proc.wait_for(lambda: len(_flushed(partial)) > 1, "flushed chunk of events after the header")
+        proc.proc.send_signal(signal.SIGTERM)
+        done = proc.finish()
+    assert done.code == 130, done.err
+    assert "(interrupted)" in done.out and "Traceback" not in done.err
     assert out.exists() and not partial.exists()
     events, status = read_events(out)
     assert status.complete and isinstance(events[-1], RunEnded) and events[-1].reason == "interrupted"
@@ -125,13 +123,12 @@ def test_a_full_disk_ends_the_recording_with_one_line_and_keeps_the_partial_log(
     subprocess.run(["mount", "-t", "tmpfs", "-o", "size=200k", "tmpfs", str(tiny)], check=True)
     try:
         out = tiny / "run.mcap"
-        done = subprocess.run([*MHBP, "record", "baseline", "--sim-seconds", "600", "-q", "-o", str(out), "--run-id", run_id],
-                              env=_env(tmp_path, neo4j_env), capture_output=True, text=True, timeout=300)
+        done = run("record", "baseline", "--sim-seconds", "600", "-q", "-o", out, "--run-id", run_id,
+                   env={**neo4j_env, "XDG_DATA_HOME": str(tmp_path / "data")})
         partial = Path(str(out) + ".partial")
-        assert done.returncode == 2, done.stderr
-        lines = done.stderr.strip().splitlines()
-        assert len(lines) == 1 and lines[0].startswith("error: the disk is full"), done.stderr
-        assert str(partial) in lines[0] and "Traceback" not in done.stderr
+        assert done.code == 2, done.err
+        line = done.one_error_line()
+        assert line.startswith("error: the disk is full") and str(partial) in line
         assert partial.exists() and not out.exists()
         events, status = read_events(partial)
         assert not status.complete and events[0].run_id == run_id and len(events) > 10
