@@ -296,13 +296,14 @@ def test_a_recording_whose_server_dies_ends_with_one_line_naming_its_log(tmp_pat
     env = {"NEO4J_URI": status.uri, "NEO4J_USERNAME": "neo4j", "NEO4J_PASSWORD": neo4j_server.read_password(cfg),
            "NEO4J_DATABASE": "neo4j", "XDG_DATA_HOME": str(tmp_path / "child")}
 
-    def projected() -> bool:  # some events written live into the doomed server's graph
+    def projected() -> bool:  # a first batch of events written live into the doomed server's graph
         with open_driver(Neo4jSettings(status.uri, "neo4j", env["NEO4J_PASSWORD"])) as driver:
             records, _, _ = driver.execute_query(load("graph_position"), run="doomed", database_="neo4j")
-        return bool(records) and records[0]["position"] is not None and records[0]["position"] > 5
+        return bool(records) and (records[0]["position"] or 0) > 5
 
     try:
-        with spawn("record", "baseline", "--realtime", "--sim-seconds", "600", "-q", "-o", out, "--run-id", "doomed", env=env) as child:
+        # not paced: the live graph is written a batch of events at a time, so batches come quickly
+        with spawn("record", "baseline", "--sim-seconds", "20000", "-q", "-o", out, "--run-id", "doomed", env=env) as child:
             child.wait_for(projected, "events projected into the graph")
             os.kill(status.pid, signal.SIGKILL)
             done = child.finish()  # bounded by the harness; the recorder's own bound is about 15 s
