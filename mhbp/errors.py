@@ -60,6 +60,10 @@ class Neo4jUnavailableError(GraphError):
     """No Neo4j server answers at the configured URI, or the credentials are wrong."""
 
 
+class RunLeaseError(GraphError):
+    """Another live recording holds the run id (its lease in the graph): two runs would corrupt each other."""
+
+
 class ServerError(MhbpError):
     """The local Neo4j server could not be installed, started or stopped."""
 

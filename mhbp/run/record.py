@@ -4,8 +4,9 @@ Order of work: check the options (:mod:`mhbp.run.options`), load the body, build
 (:mod:`mhbp.run.header`: a run id derived from experiment, seed, config and body, so the same
 inputs give the same bytes), then wire the run (:class:`~mhbp.run.session.Session`, which drops
 any graph stored under that run id and builds the engines) and run it with the log writer.
-What recording adds to the session: the log file, the human tutor's socket, Ctrl-C handling and
-``--realtime`` pacing.
+What recording adds to the session: the log file, a lease on the run id in the graph (a second
+recording of the same run id is refused, see :mod:`mhbp.run.lease`), the human tutor's socket,
+Ctrl-C/SIGTERM handling and ``--realtime`` pacing.
 
 The log is written to ``LOG.partial`` and renamed to ``LOG`` only when the run ended cleanly
 (completed, or interrupted with Ctrl-C or SIGTERM); a crash leaves the readable ``.partial`` and never
@@ -32,6 +33,7 @@ from mhbp.config.model import RunConfig
 from mhbp.errors import GraphError, LogError, MhbpError, Neo4jUnavailableError
 from mhbp.graphdb.connect import driver_or_open
 from mhbp.run.header import make_header
+from mhbp.run.lease import RunLease
 from mhbp.run.options import check_output, check_run_id, check_seed, partial_path, resolve_config
 from mhbp.run.pacing import Pacer
 from mhbp.run.session import MemoryFactory, Session, graph_memory
@@ -94,7 +96,9 @@ def record(
     partial = partial_path(out)
 
     driver, database, own_driver = driver_or_open(driver, database)
+    lease = RunLease(driver, database, header.run_id)  # the run writes the graph of its run id
     try:
+        lease.acquire()  # before the run's graph is dropped: a second recording of the run id stops here
         remembered = memory(driver, database, header.run_id, key=None)
         tutor_ctx: Any = nullcontext(None)
         if config.tutor.kind == "human" and inputs is None:
@@ -140,6 +144,7 @@ def record(
         os.replace(partial, out)
         return RecordResult(out, header, stats, wall, session.flush_seconds, completed=stats.ended == "completed")
     finally:
+        lease.release()
         if own_driver:
             driver.close()
 
