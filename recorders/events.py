@@ -225,13 +225,21 @@ class JointStates(Event):
 
 @dataclass(frozen=True)
 class InputRejected(Event):
-    """An external (tutor) message was refused: malformed, oversized or unauthenticated."""
+    """External (tutor) messages were refused: malformed, oversized or unauthenticated.
+
+    Version 2 added ``count``: a flood of refused messages is logged as a few events, each standing
+    for ``count`` messages (``reason`` is the first one's, ``size`` the largest); a version-1 payload
+    is upcast with ``count = 1``.
+    """
 
     KIND: ClassVar[str] = "input_rejected"
     TOPIC: ClassVar[str] = "/mhbp/input"
+    VERSION: ClassVar[int] = 2
 
     reason: str
     size: int = 0
+    count: int = 1
+    """How many refused messages this event stands for."""
 
 
 @dataclass(frozen=True)
@@ -291,6 +299,12 @@ def upcaster(kind: str, from_version: int) -> Callable[[Upcaster], Upcaster]:
 def _joint_states_v1_to_v2(data: dict[str, Any]) -> dict[str, Any]:
     """Version 1 had positions only: velocities were not recorded."""
     return {**data, "velocities": {}}
+
+
+@upcaster(InputRejected.KIND, 1)
+def _input_rejected_v1_to_v2(data: dict[str, Any]) -> dict[str, Any]:
+    """Version 1 logged every refused message as its own event."""
+    return {**data, "count": 1}
 
 
 # --------------------------------------------------------------------------- encoding

@@ -158,18 +158,21 @@ def _summary(result: Any) -> None:
 def tutor_reward(
     value: str = typer.Argument(..., metavar="VALUE", help="The reward, e.g. +10 or 1.5; for a penalty use 'mhbp tutor penalty 10' (or '-- -10')."),
     note: str = typer.Option("", "--note", help="A short note stored with the Reward node (at most 200 characters)."),
+    run: str = typer.Option(None, "--run", metavar="RUN_ID", help="The recording to tutor, when several listen (by run id; default: the only one)."),
 ) -> None:
-    """Send a reward to the running recording; it is logged at the recording's current simulation time."""
-    _send(_number(value), note)
+    """Send a reward to the running recording; it is logged at the recording's current simulation time.
+    If it does not answer in time the same message is sent again, and it is applied once."""
+    _send(_number(value), note, run)
 
 
 @tutor_app.command("penalty")
 def tutor_penalty(
     value: str = typer.Argument(..., metavar="VALUE", help="Size of the penalty, e.g. 10 (sent as -10)."),
     note: str = typer.Option("", "--note", help="A short note stored with the Reward node (at most 200 characters)."),
+    run: str = typer.Option(None, "--run", metavar="RUN_ID", help="The recording to tutor, when several listen (by run id; default: the only one)."),
 ) -> None:
     """Send a penalty (a negative reward) to the running recording."""
-    _send(-abs(_number(value)), note)
+    _send(-abs(_number(value)), note, run)
 
 
 def _number(text: str) -> float:
@@ -184,8 +187,8 @@ def _number(text: str) -> float:
     return value
 
 
-def _send(value: float, note: str) -> None:
-    from mhbp.run.tutor import send_reward
+def _send(value: float, note: str, run: str | None) -> None:
+    from mhbp.run.tutor_client import send_reward
 
-    answer = send_reward(value, note)
+    answer = send_reward(value, note, run=run)
     typer.echo(f"sent {value:+g} to run {answer.get('run_id')}")

@@ -211,7 +211,7 @@ class Agent:
             if isinstance(item, TutorReward):
                 self._emit(self.understanding.from_tutor(now, item.value, item.note))
             elif isinstance(item, TutorRejected):
-                self._emit(InputRejected(t_ns=now, reason=item.reason, size=item.size))
+                self._emit(InputRejected(t_ns=now, reason=item.reason, size=item.size, count=item.count))
 
     # ------------------------------------------------------------------ timers firing
     def _fire_timers(self, now: int) -> None:

@@ -39,7 +39,7 @@ def inputs_from_log(events: Iterable[object]) -> list[tuple[int, TutorInput]]:
         elif isinstance(event, FeedbackGiven) and event.source == "tutor" and human:
             items.append((event.t_ns, TutorReward(event.value, event.note)))
         elif isinstance(event, InputRejected):
-            items.append((event.t_ns, TutorRejected(event.reason, event.size)))
+            items.append((event.t_ns, TutorRejected(event.reason, event.size, event.count)))
     return items
 
 

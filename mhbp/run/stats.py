@@ -42,7 +42,7 @@ class AgentStats:
             self.cycles += 1
             self.outcomes[event.outcome] += 1
         elif isinstance(event, InputRejected):
-            self.rejected_inputs += 1
+            self.rejected_inputs += event.count
 
     @property
     def decisions_taken(self) -> int:

@@ -1,11 +1,18 @@
-"""The human tutor: a local socket the recorder listens on, and the client ``mhbp tutor`` uses.
+"""The human tutor: a local socket the recorder listens on (the client is :mod:`mhbp.run.tutor_client`).
 
 While ``mhbp record … --tutor human`` runs, a server thread listens on 127.0.0.1 (an ephemeral
-port) and writes the port and a per-run random token to ``<data_home>/tutor/current.json``
-(folder 0700, file 0600). ``mhbp tutor reward +10`` reads that file and sends one JSON message.
-The server only parses and queues; the agent loop drains the queue at deterministic points
-(between micro-actions) and logs what it applied, so a replay takes tutor input from the log
-(:func:`mhbp.run.inputs.inputs_from_log`).
+port) and announces the port and a per-run random token in its own private file
+(:mod:`mhbp.run.tutor_announce`). ``mhbp tutor reward +10`` reads that file and sends one JSON
+message. The server only parses and queues; the agent loop drains the queue at deterministic
+points (between micro-actions) and logs what it applied, so a replay takes tutor input from the
+log (:func:`mhbp.run.inputs.inputs_from_log`).
+
+One thread serves every connection at once (``selectors``), so a slow or silent peer delays
+nobody: each message must arrive whole within ``MESSAGE_DEADLINE_S`` of its connection (a
+deadline per message, not per ``recv``). Every message is answered, an oversized one too (the
+server reads up to the limit, answers, and drains the rest so the peer sees the answer, not a
+reset). A reward carrying an ``id`` is applied once, however often it is sent. Refused messages
+reach the log through :class:`~mhbp.run.tutor_limits.RejectionGate` (a burst, then aggregated).
 """
 
 from __future__ import annotations
@@ -15,23 +22,41 @@ import json
 import os
 import queue
 import secrets
+import selectors
 import socket
 import threading
+import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
-from mhbp.errors import TutorError
-from mhbp.paths import data_home
 from mhbp.run.inputs import TutorInput
-from mhbp.run.tutor_protocol import MAX_MESSAGE_BYTES, TutorRejected, TutorReward, build_message, parse_message
+from mhbp.run.tutor_announce import tutor_file, write_private_json
+from mhbp.run.tutor_client import send_reward
+from mhbp.run.tutor_limits import RejectionGate
+from mhbp.run.tutor_protocol import MAX_MESSAGE_BYTES, TutorRejected, TutorReward, parse_message
 
 __all__ = ["TutorServer", "send_reward", "tutor_file"]
 
-_READ_TIMEOUT = 2.0
+MESSAGE_DEADLINE_S = 2.0
+"""A message must arrive whole within this time after its connection was accepted."""
+MAX_CONNECTIONS = 256
+"""Open connections served at once; beyond that the oldest is answered and closed."""
+_DRAIN_BYTES = 1 << 20
+"""Bytes read and discarded after an answered message (an oversized one) before the connection is closed."""
+_TIMED_OUT = "malformed message: it did not arrive whole within {:g} s of connecting"
 
 
-def tutor_file() -> Path:
-    """Where a running recording announces its tutor port and token."""
-    return data_home() / "tutor" / "current.json"
+@dataclass
+class _Conn:
+    sock: socket.socket
+    deadline: float
+    buf: bytearray = field(default_factory=bytearray)
+    reply: bytes | None = None
+    sent: int = 0
+    drained: int = 0
+    eof: bool = False
+    shut: bool = False
+    events: int = selectors.EVENT_READ
 
 
 class TutorServer:
@@ -40,22 +65,25 @@ class TutorServer:
     def __init__(self, run_id: str, *, announce: Path | None = None) -> None:
         self.run_id = run_id
         self.token = secrets.token_urlsafe(32)
-        self.announce = announce if announce is not None else tutor_file()
+        self.announce = announce if announce is not None else tutor_file(run_id)
         self._queue: queue.Queue[TutorInput] = queue.Queue()
+        self._gate = RejectionGate()
+        self._applied: set[str] = set()
         self._sock: socket.socket | None = None
         self._thread: threading.Thread | None = None
         self._stop = threading.Event()
+        self._closed = False
         self.port = 0
 
     # ------------------------------------------------------------------ lifecycle
     def start(self) -> TutorServer:
         sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         sock.bind(("127.0.0.1", 0))
-        sock.listen(8)
-        sock.settimeout(0.2)
+        sock.listen(64)
+        sock.setblocking(False)
         self._sock = sock
         self.port = sock.getsockname()[1]
-        _write_private_json(self.announce, {"run_id": self.run_id, "host": "127.0.0.1", "port": self.port, "token": self.token, "pid": os.getpid()})
+        write_private_json(self.announce, {"run_id": self.run_id, "host": "127.0.0.1", "port": self.port, "token": self.token, "pid": os.getpid()})
         self._thread = threading.Thread(target=self._serve, name="mhbp-tutor", daemon=True)
         self._thread.start()
         return self
@@ -66,6 +94,7 @@ class TutorServer:
             self._thread.join(timeout=5)
         if self._sock is not None:
             self._sock.close()
+        self._closed = True
         with contextlib.suppress(OSError, ValueError):
             if json.loads(self.announce.read_text()).get("token") == self.token:
                 self.announce.unlink()
@@ -82,100 +111,157 @@ class TutorServer:
 
     # ------------------------------------------------------------------ agent side
     def poll(self, now_ns: int) -> list[TutorInput]:
-        """Everything received since the last poll, in arrival order."""
+        """Everything received since the last poll, in arrival order (refused messages as the gate
+        lets them through; after :meth:`close`, also what it still held)."""
         out: list[TutorInput] = []
         while True:
             try:
                 out.append(self._queue.get_nowait())
             except queue.Empty:
-                return out
+                break
+        held = self._gate.take(final=self._closed)
+        if held is not None:
+            out.append(held)
+        return out
+
+    @property
+    def refused(self) -> int:
+        """Messages refused so far (logged or not)."""
+        return self._gate.refused
 
     # ------------------------------------------------------------------ server thread
     def _serve(self) -> None:
         assert self._sock is not None
-        while not self._stop.is_set():
+        conns: dict[socket.socket, _Conn] = {}
+        with selectors.DefaultSelector() as sel:
+            sel.register(self._sock, selectors.EVENT_READ, None)
             try:
-                conn, _ = self._sock.accept()
-            except TimeoutError:
-                continue
+                while not self._stop.is_set():
+                    for key, mask in sel.select(timeout=0.1):
+                        if key.data is None:
+                            self._accept(sel, conns)
+                        else:
+                            self._service(sel, conns, key.data, mask)
+                    self._expire(sel, conns)
+            finally:
+                for conn in list(conns.values()):
+                    self._drop(sel, conns, conn)
+
+    def _accept(self, sel: selectors.BaseSelector, conns: dict[socket.socket, _Conn]) -> None:
+        assert self._sock is not None
+        while True:
+            try:
+                sock, _ = self._sock.accept()
+            except (BlockingIOError, InterruptedError):
+                return
             except OSError:
                 return
-            with conn:
-                self._handle(conn)
+            sock.setblocking(False)
+            if len(conns) >= MAX_CONNECTIONS:  # answer the oldest and let it go
+                oldest = min(conns.values(), key=lambda c: c.deadline)
+                if oldest.reply is None:
+                    self._finish(oldest, TutorRejected("malformed message: too many open connections", len(oldest.buf)))
+                self._flush_reply(oldest)
+                self._drop(sel, conns, oldest)
+            conn = _Conn(sock, time.monotonic() + MESSAGE_DEADLINE_S)
+            conns[sock] = conn
+            sel.register(sock, selectors.EVENT_READ, conn)
 
-    def _handle(self, conn: socket.socket) -> None:
+    def _service(self, sel: selectors.BaseSelector, conns: dict[socket.socket, _Conn], conn: _Conn, mask: int) -> None:
+        if mask & selectors.EVENT_READ:
+            try:
+                data = conn.sock.recv(65536)
+            except (BlockingIOError, InterruptedError):
+                data = None
+            except OSError:
+                self._drop(sel, conns, conn)
+                return
+            if data == b"":
+                conn.eof = True
+            if data is not None and conn.reply is None:
+                conn.buf += data
+                message = _complete(conn.buf, eof=conn.eof)
+                if message is not None:
+                    self._finish(conn, self._check(message))
+            elif data:
+                conn.drained += len(data)  # after the answer (an oversized message): read and discard
+                if conn.drained > _DRAIN_BYTES:
+                    conn.eof = True
+        if conn.reply is not None:
+            self._flush_reply(conn)
+        self._update(sel, conns, conn)
+
+    def _update(self, sel: selectors.BaseSelector, conns: dict[socket.socket, _Conn], conn: _Conn) -> None:
+        """Watch what the connection still needs (reading until EOF, writing the answer), or close it."""
+        answered = conn.reply is not None and conn.sent >= len(conn.reply)
+        if answered and not conn.shut:
+            conn.shut = True
+            with contextlib.suppress(OSError):
+                conn.sock.shutdown(socket.SHUT_WR)  # the answer is complete: EOF for the peer
+        events = (0 if conn.eof else selectors.EVENT_READ) | (0 if answered or conn.reply is None else selectors.EVENT_WRITE)
+        if not events or (answered and conn.eof):
+            self._drop(sel, conns, conn)
+        elif events != conn.events:
+            conn.events = events
+            sel.modify(conn.sock, events, conn)
+
+    def _expire(self, sel: selectors.BaseSelector, conns: dict[socket.socket, _Conn]) -> None:
+        now = time.monotonic()
+        for conn in [c for c in conns.values() if now > c.deadline]:
+            if conn.reply is None:  # too slow: answer that, with a grace period to read the answer
+                self._finish(conn, TutorRejected(_TIMED_OUT.format(MESSAGE_DEADLINE_S), len(conn.buf)))
+                conn.deadline = now + MESSAGE_DEADLINE_S
+                self._flush_reply(conn)
+                self._update(sel, conns, conn)
+            else:
+                self._drop(sel, conns, conn)
+
+    def _check(self, message: bytes) -> TutorInput:
         try:
-            data = _read_message(conn)
-            item = parse_message(data, self.token)
-        except (TimeoutError, OSError):
-            item = TutorRejected("malformed message: connection timed out or broke before the message ended", 0)
+            return parse_message(message, self.token)
         except Exception as exc:  # never let one message stop the server: refuse it instead
-            item = TutorRejected(f"malformed message: could not be checked ({type(exc).__name__})", 0)
-        self._queue.put(item)
-        reply = {"ok": True, "queued": "reward"} if isinstance(item, TutorReward) else {"ok": False, "error": item.reason}
+            return TutorRejected(f"malformed message: could not be checked ({type(exc).__name__})", len(message))
+
+    def _finish(self, conn: _Conn, item: TutorInput) -> None:
+        """Apply (queue) or refuse ``item`` and set the connection's answer."""
+        if isinstance(item, TutorReward):
+            duplicate = bool(item.message_id) and item.message_id in self._applied
+            if not duplicate:
+                if item.message_id:
+                    self._applied.add(item.message_id)
+                self._queue.put(item)
+            reply: dict = {"ok": True, "queued": "reward"}
+            if duplicate:
+                reply["duplicate"] = True  # applied once already: this retry changes nothing
+        else:
+            logged = self._gate.reject(item)
+            if logged is not None:
+                self._queue.put(logged)
+            reply = {"ok": False, "error": item.reason}
+        conn.reply = (json.dumps(reply) + "\n").encode()
+
+    @staticmethod
+    def _flush_reply(conn: _Conn) -> None:
+        assert conn.reply is not None
+        with contextlib.suppress(BlockingIOError, InterruptedError, OSError):
+            while conn.sent < len(conn.reply):
+                conn.sent += conn.sock.send(conn.reply[conn.sent :])
+
+    @staticmethod
+    def _drop(sel: selectors.BaseSelector, conns: dict[socket.socket, _Conn], conn: _Conn) -> None:
+        conns.pop(conn.sock, None)
+        with contextlib.suppress(KeyError, ValueError, OSError):
+            sel.unregister(conn.sock)
         with contextlib.suppress(OSError):
-            conn.sendall((json.dumps(reply) + "\n").encode())
+            conn.sock.close()
 
 
-def _read_message(conn: socket.socket) -> bytes:
-    """Bytes up to the first newline or EOF, at most one byte past the cap (so oversize is seen)."""
-    conn.settimeout(_READ_TIMEOUT)
-    buf = bytearray()
-    while len(buf) <= MAX_MESSAGE_BYTES:
-        chunk = conn.recv(MAX_MESSAGE_BYTES + 1 - len(buf))
-        if not chunk:
-            break
-        buf += chunk
-        if b"\n" in chunk:
-            return bytes(buf[: buf.index(b"\n")])
-    return bytes(buf)
-
-
-def _write_private_json(path: Path, payload: dict) -> None:
-    """Write ``payload`` to ``path`` in a 0700 folder as a 0600 file, atomically."""
-    path.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
-    os.chmod(path.parent, 0o700)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
-    with os.fdopen(fd, "w", encoding="utf-8") as fh:
-        json.dump(payload, fh)
-    os.replace(tmp, path)
-
-
-# ---------------------------------------------------------------------- client
-
-
-def send_reward(value: float, note: str = "", *, announce: Path | None = None, timeout: float = 5.0) -> dict:
-    """Send one reward to the running recording; returns its reply. Raises :class:`TutorError`."""
-    path = announce if announce is not None else tutor_file()
-    try:
-        info = json.loads(path.read_text(encoding="utf-8"))
-        port, token = int(info["port"]), str(info["token"])
-    except FileNotFoundError:
-        raise TutorError(
-            f"no recording is listening for a tutor ({path} does not exist)",
-            hint="start one with 'mhbp record baseline --tutor human'",
-        ) from None
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise TutorError(f"cannot read the tutor file {path}: {exc}", hint="restart the recording") from None
-    message = build_message(token, value, note)
-    if len(message) > MAX_MESSAGE_BYTES:
-        raise TutorError(f"message of {len(message)} bytes exceeds {MAX_MESSAGE_BYTES}", hint="shorten --note")
-    try:
-        with socket.create_connection(("127.0.0.1", port), timeout=timeout) as conn:
-            conn.sendall(message)
-            conn.shutdown(socket.SHUT_WR)
-            reply = _read_message(conn)
-    except OSError as exc:
-        raise TutorError(
-            f"the recording at 127.0.0.1:{port} (run {info.get('run_id', '?')}) does not answer: {exc}",
-            hint="it may have ended; start a new one with 'mhbp record … --tutor human'",
-        ) from None
-    try:
-        answer = json.loads(reply or b"{}")
-    except json.JSONDecodeError:
-        answer = {}
-    if not answer.get("ok"):
-        raise TutorError(f"the recording refused the message: {answer.get('error', 'no reply')}")
-    answer["run_id"] = info.get("run_id")
-    return answer
+def _complete(buf: bytearray, *, eof: bool) -> bytes | None:
+    """The message in ``buf`` once it is whole (up to a newline, or at EOF), or the first cap + 1
+    bytes of an oversized one (so it is refused as oversized); None while it is still arriving."""
+    end = buf.find(b"\n")
+    if 0 <= end <= MAX_MESSAGE_BYTES:
+        return bytes(buf[:end])
+    if len(buf) > MAX_MESSAGE_BYTES:
+        return bytes(buf[: MAX_MESSAGE_BYTES + 1])
+    return bytes(buf) if eof else None

@@ -26,8 +26,14 @@ from recorders.reader import open_log, read_events
 from tests.harness import neo4j_env, run, spawn
 
 
-def _announce(home: Path) -> Path:
-    return home / "mhbp" / "tutor" / "current.json"
+def _tutor_dir(home: Path) -> Path:
+    """Where recordings announce themselves (one file per recording, ``<run id>.<pid>.json``)."""
+    return home / "mhbp" / "tutor"
+
+
+def _announced(home: Path) -> list[Path]:
+    folder = _tutor_dir(home)
+    return sorted(folder.glob("*.json")) if folder.is_dir() else []
 
 
 @pytest.mark.parametrize(
@@ -45,12 +51,12 @@ def test_tutor_with_no_recording_or_a_bad_number(tmp_path: Path, args: list[str]
     line = result.one_error_line()
     assert needle in line, line
     if "listening" in needle:
-        assert str(_announce(tmp_path)) in line, "names the file it looked for"
+        assert str(_tutor_dir(tmp_path)) in line, "names the folder it looked in"
     assert not (tmp_path / "mhbp").exists(), "the client creates nothing"
 
 
 def test_tutor_with_a_stale_or_broken_announce_file(tmp_path: Path) -> None:
-    announce = _announce(tmp_path)
+    announce = _tutor_dir(tmp_path) / "gone-run.4242.json"
     announce.parent.mkdir(parents=True)
     with socket.socket() as sock:  # a port that was just free: the recording that wrote the file is gone
         sock.bind(("127.0.0.1", 0))
@@ -78,7 +84,7 @@ def test_a_recording_survives_bad_tutor_messages_and_logs_them(
     tmp_path: Path, neo4j_settings, neo4j_driver
 ) -> None:
     home, out = tmp_path / "home", tmp_path / "tutored.mcap"
-    announce, partial = _announce(home), tmp_path / "tutored.mcap.partial"
+    partial = tmp_path / "tutored.mcap.partial"
     run_id = None
 
     def logged(kind: str) -> int:
@@ -91,7 +97,9 @@ def test_a_recording_survives_bad_tutor_messages_and_logs_them(
     with spawn("record", "baseline", "--tutor", "human", "--realtime", "--sim-seconds", "300", "--seed", "4242",
                "-q", "-o", out, cwd=tmp_path, env={**neo4j_env(neo4j_settings), "XDG_DATA_HOME": str(home)}) as record:
         try:
-            record.wait_for(announce.exists, "announce file (written once the tutor socket listens)")
+            record.wait_for(lambda: _announced(home), "announce file (written once the tutor socket listens)")
+            [announce] = _announced(home)
+            assert announce.name == f"{json.loads(announce.read_text())['run_id']}.{record.proc.pid}.json"
             info = json.loads(announce.read_text())
             run_id, port = info["run_id"], info["port"]
             tutor_env = {"XDG_DATA_HOME": str(home)}
@@ -102,8 +110,8 @@ def test_a_recording_survives_bad_tutor_messages_and_logs_them(
             assert "the recording refused the message: malformed message: 'value' must be finite and within ±1000" in too_big
             long_note = run("tutor", "penalty", "1", "--note", "x" * 300, env=tutor_env).one_error_line()
             assert "'note' must be printable text of at most 200 chars" in long_note
-            # one byte over the cap (the recorder reads no further, so a bigger message would be reset unanswered)
-            assert "oversized" in _raw(port, b"y" * (MAX_MESSAGE_BYTES + 1))["error"]
+            # far over the cap: the recorder reads up to the cap, answers, and drains the rest (no reset)
+            assert "oversized" in _raw(port, b"y" * (50 * MAX_MESSAGE_BYTES))["error"]
             assert "unauthenticated" in _raw(port, json.dumps({"token": "guess", "type": "reward", "value": 1}).encode())["error"]
             assert "not JSON" in _raw(port, b"__import__('os').system('true')\n")["error"]
             assert record.proc.poll() is None, "the recording is still running after the bad messages"
@@ -132,6 +140,6 @@ def test_a_recording_survives_bad_tutor_messages_and_logs_them(
     assert "'value'" in reasons[0] and "'note'" in reasons[1] and "not JSON" in reasons[4]
     assert all("guess" not in r and "import" not in r for r in reasons), "reasons never echo the message"
     assert [e.size for e in events if isinstance(e, InputRejected)][2] == MAX_MESSAGE_BYTES + 1
-    assert not _announce(home).exists(), "the announce file goes away with the recording"
+    assert not _announced(home), "the announce file goes away with the recording"
     assert open_log(out).header.run_id == run_id
     assert sorted(os.listdir(tmp_path)) == ["home", "tutored.mcap"], "no .partial left"

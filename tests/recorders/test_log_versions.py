@@ -81,3 +81,15 @@ def test_version_mismatches_are_one_readable_line_each() -> None:
     assert f"mujoco: the log was recorded with 3.0.0, this environment has {current_versions()['mujoco']}" in lines
     assert any(line.startswith("numpy: the log was recorded with not recorded") for line in lines)
     assert "pandas: the log was recorded with 2.0, this environment has not known here" in lines
+
+
+def test_an_older_input_rejected_payload_is_upcast_with_count_one(tmp_path: Path) -> None:
+    from recorders.events import InputRejected
+
+    path = tmp_path / "rejected-v1.mcap"
+    v1 = {"v": 1, "t_ns": 5, "reason": "malformed message: not JSON", "size": 9}
+    v2 = {"v": 2, "t_ns": 6, "reason": "malformed message: not JSON", "size": 9, "count": 40}
+    _foreign_log(path, [("input_rejected", "/mhbp/input", v1), ("input_rejected", "/mhbp/input", v2)])
+    events, status = read_events(path)
+    assert status.complete and events[1:] == [InputRejected(5, v1["reason"], 9, 1), InputRejected(6, v2["reason"], 9, 40)]
+    assert json.loads(encode(events[1])) == {**v1, "v": 2, "count": 1}

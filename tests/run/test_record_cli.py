@@ -53,10 +53,14 @@ def test_human_tutor_in_realtime_then_ctrl_c(tmp_path, run_id, cleanup, neo4j_en
     out = tmp_path / "human.mcap"
     partial = Path(str(out) + ".partial")
     env = {**neo4j_env, "XDG_DATA_HOME": str(tmp_path / "data")}
-    announce = tmp_path / "data" / "mhbp" / "tutor" / "current.json"
+    folder = tmp_path / "data" / "mhbp" / "tutor"
+
+    def announced() -> list[Path]:
+        return sorted(folder.glob("*.json")) if folder.is_dir() else []
+
     with spawn("record", "baseline", "--tutor", "human", "--realtime", "--sim-seconds", "600",
                "-q", "-o", out, "--run-id", run_id, env=env) as proc:
-        proc.wait_for(announce.exists, "tutor announce file")
+        proc.wait_for(announced, "tutor announce file")
         sent = run("tutor", "reward", "+5", "--note", "hand up", env=env)
         assert sent.code == 0 and f"to run {run_id}" in sent.out, sent.err
         sent = run("tutor", "penalty", "2", env=env)
@@ -75,7 +79,7 @@ def test_human_tutor_in_realtime_then_ctrl_c(tmp_path, run_id, cleanup, neo4j_en
     tutor = [(e.value, e.note) for e in events if isinstance(e, FeedbackGiven) and e.source == "tutor"]
     assert tutor == [(5.0, "hand up"), (-2.0, "")]
     assert events[-1].t_ns < 60 * 10**9, "paced to the wall clock, the run is far from its 600 s"
-    assert not announce.exists()
+    assert not announced()
 
 
 def test_a_killed_recorder_leaves_a_readable_partial(tmp_path, run_id, cleanup, neo4j_env) -> None:

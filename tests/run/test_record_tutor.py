@@ -95,3 +95,50 @@ def test_a_message_queued_at_the_end_of_the_run_is_logged(tmp_path, neo4j_driver
         assert again.read_bytes() == out.read_bytes()
     finally:
         graph_drop(neo4j_driver, neo4j_settings.database, result.header.run_id)
+
+
+def _send_raw(port: int, data: bytes) -> dict:
+    with socket.create_connection(("127.0.0.1", port), timeout=10) as conn:
+        conn.sendall(data)
+        conn.shutdown(socket.SHUT_WR)
+        reply = b""
+        while chunk := conn.recv(4096):
+            reply += chunk
+    return json.loads(reply)
+
+
+def test_a_retried_reward_is_logged_once_and_a_flood_as_a_few_counted_events(tmp_path, neo4j_driver, neo4j_settings, run_id) -> None:
+    from mhbp.run.tutor_limits import BURST
+    from mhbp.run.tutor_protocol import build_message
+
+    config = resolve_config("baseline", sim_seconds=6, tutor="human")
+    announce = tmp_path / "tutor" / "run.json"
+    out = tmp_path / "tutored.mcap"
+    answers: list[dict] = []
+
+    def on_step(stats) -> None:
+        if stats.sim_ns >= 2 * 10**9 and not answers:
+            info = json.loads(announce.read_text())
+            message = build_message(info["token"], 5.0, "once", "retry-1")
+            answers.append(_send_raw(info["port"], message))
+            answers.append(_send_raw(info["port"], message))  # the client's retry: same id
+            for _ in range(200):  # a local peer floods the socket with garbage
+                answers.append(_send_raw(info["port"], b"garbage\n"))
+
+    result = record(config, 1, out=out, driver=neo4j_driver, database=neo4j_settings.database,
+                    on_step=on_step, tutor_announce=announce, run_id=run_id)
+    try:
+        events, status = read_events(out)
+        assert status.complete and result.completed
+        assert answers[1].get("duplicate") is True and all(not a["ok"] for a in answers[2:])
+        rewards = [(e.value, e.note) for e in events if isinstance(e, FeedbackGiven) and e.source == "tutor"]
+        assert rewards == [(5.0, "once")], "the retry applied nothing"
+        rejected = [e for e in events if isinstance(e, InputRejected)]
+        assert sum(e.count for e in rejected) == 200 == result.stats.rejected_inputs
+        assert len(rejected) <= BURST + 1 + 6, "at most a burst, then one aggregate per second"
+        again = tmp_path / "again.mcap"  # counted rejections replay from the log like single ones
+        record(config, 1, out=again, driver=neo4j_driver, database=neo4j_settings.database, run_id=run_id,
+               inputs=LogInputSource(inputs_from_log(events)))
+        assert again.read_bytes() == out.read_bytes()
+    finally:
+        graph_drop(neo4j_driver, neo4j_settings.database, result.header.run_id)

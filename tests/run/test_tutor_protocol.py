@@ -12,6 +12,7 @@ from mhbp.run.tutor_protocol import MAX_MESSAGE_BYTES, TutorRejected, TutorRewar
 from mhbp.errors import TutorError
 from mhbp.run.inputs import LogInputSource
 from mhbp.run.tutor import TutorServer, send_reward
+from mhbp.run.tutor_limits import BURST
 
 TOKEN = "s3cret-token"
 
@@ -117,7 +118,9 @@ def test_server_survives_random_bytes_and_still_serves(tmp_path) -> None:
                 conn.shutdown(socket.SHUT_WR)
                 conn.recv(1000)
         assert send_reward(3.0, announce=announce)["ok"]
-        items = server.poll(0)  # each message was queued before its answer came back
-    assert len(items) == len(blobs) + 1, "one item per message, none lost"
-    assert all(isinstance(i, TutorRejected) for i in items[:-1])
-    assert items[-1] == TutorReward(3.0, "")
+        items = server.poll(0)  # each message was checked before its answer came back
+    items += server.poll(0)  # after the end: what the rejection gate still held
+    rejected = [i for i in items if isinstance(i, TutorRejected)]
+    assert sum(i.count for i in rejected) == len(blobs) == server.refused, "every refused message counted, none lost"
+    assert len(rejected) <= BURST + 1, "a flood is logged as a burst and then aggregated"
+    assert [i for i in items if isinstance(i, TutorReward)] == [TutorReward(3.0, "")]
