@@ -7,8 +7,10 @@ server (``neo4j+s://`` for Aura or a cluster). Without ``NEO4J_URI`` the local s
 A server that goes away is reported, not waited for: a connection attempt gives up after
 ``CONNECT_TIMEOUT_S``, a managed transaction (which retries transient errors and deadlocks
 quietly) after ``RETRY_TIME_S`` of retrying, and taking a connection from the pool after
-``ACQUIRE_TIMEOUT_S``; so a recording whose server dies ends with one line within about 15 s
-(the retries back off exponentially, so the last wait may pass ``RETRY_TIME_S``). The driver's
+``ACQUIRE_TIMEOUT_S``; so a recording whose server dies ends with one line within about 15 s of
+its next graph write (the retries back off exponentially, so the last wait may pass
+``RETRY_TIME_S``; the live graph is written a batch of events at a time, see
+``projections.graph.DEFAULT_BATCH_SIZE``, and before every read with ``--memory neo4j``). The driver's
 own log lines (retry warnings spread over several lines) are silenced; what fails for good is
 raised and reported in one line.
 """
