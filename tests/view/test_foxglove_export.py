@@ -123,6 +123,7 @@ def test_export_needs_30_hz_and_leaves_no_file_when_it_fails(neo4j_driver, neo4j
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.neo4j  # exporting an experiment by name connects to Neo4j (the replay of its shipped log)
 def test_cli_export(tmp_path: Path) -> None:
     out = tmp_path / "b.mcap"
     result = invoke("export", "foxglove", "baseline", "-o", out, "--to", "1", "-q")

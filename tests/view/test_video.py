@@ -89,6 +89,7 @@ def test_gif_preview(exp10, tmp_path) -> None:
     assert decode(out).shape[0] == 80
 
 
+@pytest.mark.neo4j  # rendering replays the log, against the graph
 def test_cli_renders_a_shipped_log_by_experiment_name(tmp_path) -> None:
     out = tmp_path / "baseline.mp4"
     result = invoke("render", "baseline", "-o", out, "--to", "1.5", "--size", "64x48", "--speed", "0.5", "-q")
