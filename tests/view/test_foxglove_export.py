@@ -131,3 +131,17 @@ def test_cli_export(tmp_path: Path) -> None:
     assert "30 poses of 15 bodies" in result.output and "MB per simulated minute" in result.output
     _, decoded = read_messages(out)
     assert sum(topic == "/tf" for topic, _, _ in decoded) == 30
+
+
+@pytest.mark.slow
+def test_every_shipped_log_exports(neo4j_driver, neo4j_settings, tmp_path: Path) -> None:
+    """Each shipped log re-simulates (its first second) and exports transforms of every body."""
+    from mhbp.replay.shipped import SHIPPED, shipped_path
+
+    for name in SHIPPED:
+        resim = resimulate(shipped_path(name), fps=30, t_to=1, driver=neo4j_driver, database=neo4j_settings.database)
+        out = tmp_path / f"{name}.mcap"
+        export_foxglove(resim, out)
+        _, decoded = read_messages(out)
+        tf = [m for topic, _, m in decoded if topic == "/tf"]
+        assert len(tf) == 30 and len(tf[0].transforms) == resim.body.model.nbody - 1, name
