@@ -203,15 +203,42 @@ def frame_pictures(resim: Resim, size: tuple[int, int], camera: str = FREE_CAMER
     model.vis.global_.offheight = max(int(model.vis.global_.offheight), height)
     track = OverlayTrack.from_header(resim.events, resim.header)
     data = mujoco.MjData(model)
+    follow: Follower | None = None
     if camera == FREE_CAMERA:
         view: str | mujoco.MjvCamera = framing_camera(model, pose_data(model, resim.qpos[0], data), width / height)
+        follow = Follower(model, data, view)
     else:
         view = camera
     with OffscreenRenderer(model, width, height, font_scale=font_scale_for(height)) as renderer:
         for k in range(resim.frames):
             pose_data(model, resim.qpos[k], data)
+            if follow is not None:
+                follow.update(data)
             text = track.at(resim.clock.time_of(k)).columns() if overlay else None
             yield k, renderer.render(data, view, text)
+
+
+class Follower:
+    """Keeps a free camera on a body that walks, falls or drifts away: the camera moves only when the
+    body's centre of mass is farther than a dead zone (15% of the body's size) from where the camera
+    first saw it, and then just enough to bring it back to the zone's edge. Small motions (an arm)
+    never move the camera, so frames where the body rests stay identical; the same frames always give
+    the same camera path."""
+
+    DEAD_ZONE = 0.15
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, camera: mujoco.MjvCamera) -> None:
+        self.camera = camera
+        self.root = 1 if model.nbody > 1 else 0
+        self.offset = np.array(camera.lookat) - np.array(data.subtree_com[self.root])
+        self.zone = self.DEAD_ZONE * float(camera.distance) * 0.7 * 2 * np.tan(np.deg2rad(float(model.vis.global_.fovy)) / 2)
+
+    def update(self, data: mujoco.MjData) -> None:
+        target = np.array(data.subtree_com[self.root]) + self.offset
+        delta = target - np.array(self.camera.lookat)
+        far = float(np.linalg.norm(delta))
+        if far > self.zone:
+            self.camera.lookat[:] = np.array(self.camera.lookat) + delta * (1.0 - self.zone / far)
 
 
 def render_video(

@@ -151,3 +151,30 @@ def test_shipped_layout_is_the_generated_one_with_3d_plot_and_log() -> None:
     plotted = {path["value"] for p in panels if p["panelType"] == "Plot" for path in p["config"]["paths"]}
     assert {"/mhbp/reward.value", "/mhbp/reward.cumulative", "/mhbp/decision.outcome_code"} <= plotted
     assert kinds["Log"]["config"]["topicToRender"] == "/mhbp/log"
+
+
+def test_free_camera_follows_a_body_that_moves_away_but_not_one_that_moves_a_little() -> None:
+    import mujoco
+    import numpy as np
+
+    from mhbp.view.frames import pose_data
+    from mhbp.view.video import Follower, framing_camera
+
+    model = mujoco.MjModel.from_xml_string(
+        "<mujoco><worldbody><body name='ball' pos='0 0 1'><freejoint/><geom type='sphere' size='0.2'/>"
+        "</body></worldbody></mujoco>")
+    qpos = np.array(model.qpos0)
+    data = pose_data(model, qpos)
+    camera = framing_camera(model, data)
+    follow = Follower(model, data, camera)
+    start = np.array(camera.lookat)
+    nudged = qpos.copy()
+    nudged[0] += 0.5 * follow.zone  # inside the dead zone: the camera stays
+    follow.update(pose_data(model, nudged))
+    assert np.array_equal(camera.lookat, start)
+    gone = qpos.copy()
+    gone[0] += 5.0  # far away: the camera follows to the edge of the zone
+    follow.update(pose_data(model, gone))
+    target = np.array(pose_data(model, gone).subtree_com[1]) + follow.offset
+    assert np.linalg.norm(target - camera.lookat) == pytest.approx(follow.zone)
+    assert camera.lookat[0] > start[0] + 4.0
