@@ -22,7 +22,10 @@ def sweep_command(
     tutor: str = typer.Option(None, "--tutor", help="'scripted' or 'none' (a sweep cannot have a human tutor). Default: the config's tutor.kind."),
     body: str = typer.Option(None, "--body", help="The body: 'atlas' (shipped) or the path of another MJCF .xml file."),
     output: Path = typer.Option(..., "-o", "--output", help="Folder for the logs (<run id>.mcap) and sweep.json."),
-    workers: int = typer.Option(2, "--workers", help="CPUs of the local Ray instance: tasks that run at once (ignored with --address)."),
+    workers: int = typer.Option(
+        None, "--workers", show_default=False,
+        help="CPUs of the local Ray instance, i.e. tasks that run at once (default: this machine's CPU count; ignored with --address).",
+    ),
     address: str = typer.Option(
         None, "--address", envvar="RAY_ADDRESS",
         help="Join a running Ray cluster (e.g. 10.0.0.5:6379, started there with 'ray start --head') instead of starting a local one. Also read from RAY_ADDRESS.",
@@ -42,6 +45,10 @@ def sweep_command(
     plan = plan_sweep(target, parse_seeds(seeds), list(sets or ()), sim_seconds=sim_seconds, tutor=tutor, body=body)
     typer.echo(f"sweep {plan.base.experiment}: {len(plan.tasks)} task(s) = {len({t.seed for t in plan.tasks})} seed(s)"
                f" × {len(plan.tasks) // max(1, len({t.seed for t in plan.tasks}))} setting(s), {plan.base.run.sim_seconds:g} s simulated each")
+    if workers is None:
+        import os
+
+        workers = os.cpu_count() or 1
     run_sweep(plan, output, workers=workers, address=address, resume=resume, progress=not quiet, echo=typer.echo)
     if project:
         from mhbp.sweep.project import project_sweep

@@ -10,9 +10,13 @@ from __future__ import annotations
 
 import hashlib
 import os
+import signal
 import socket
 import tempfile
+import threading
 import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -56,6 +60,29 @@ def _one_line(exc: BaseException) -> str:
     return text if isinstance(exc, MhbpError) else f"{type(exc).__name__}: {text}"
 
 
+@contextmanager
+def _cancel_flag() -> Iterator[Callable[[], bool]]:
+    """``ray.cancel()`` sends the worker SIGINT: the first one sets a flag that the recording polls at
+    each micro-action (its log then ends with RunEnded "interrupted", as Ctrl-C does for
+    'mhbp record'), wherever it arrives (a KeyboardInterrupt inside the Neo4j driver or the log
+    writer would leave them broken); a second one raises ``KeyboardInterrupt``."""
+    flag = threading.Event()
+    if threading.current_thread() is not threading.main_thread():
+        yield flag.is_set
+        return
+
+    def handler(signum: int, frame: Any) -> None:
+        if flag.is_set():
+            raise KeyboardInterrupt
+        flag.set()
+
+    previous = signal.signal(signal.SIGINT, handler)
+    try:
+        yield flag.is_set
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def run_task(spec: TaskSpec, scratch: str | None = None) -> TaskOutcome:
     """Record ``spec`` and return its log; an error becomes a ``failed`` outcome, never an exception."""
     from mhbp.config.model import RunConfig
@@ -76,18 +103,21 @@ def run_task(spec: TaskSpec, scratch: str | None = None) -> TaskOutcome:
                 wall_seconds=time.perf_counter() - start, sim_seconds=sim, error=error,
             )
 
-        try:
-            mine = current_versions()
-            if mine != spec.versions:
-                differ = sorted(k for k in set(mine) | set(spec.versions) if mine.get(k) != spec.versions.get(k))
-                detail = ", ".join(f"{k} {mine.get(k, 'missing')} here, {spec.versions.get(k, 'missing')} on the client" for k in differ)
-                return outcome("failed", f"worker {socket.gethostname()} has other versions ({detail}); install the client's pinned versions (constraints.txt)")
-            config = RunConfig.from_dict(spec.config, where=f"task {spec.run_id}: config")
-            result = record(config, spec.seed, out=out, handle_sigint=False)
-        except KeyboardInterrupt:  # the client cancelled the task (Ctrl-C)
-            return outcome("interrupted", "interrupted")
-        except Exception as exc:  # noqa: BLE001 - every error is one line in the sweep's report
-            return outcome("failed", _one_line(exc))
+        with _cancel_flag() as cancelled:
+            try:
+                mine = current_versions()
+                if mine != spec.versions:
+                    differ = sorted(k for k in set(mine) | set(spec.versions) if mine.get(k) != spec.versions.get(k))
+                    detail = ", ".join(f"{k} {mine.get(k, 'missing')} here, {spec.versions.get(k, 'missing')} on the client" for k in differ)
+                    return outcome("failed", f"worker {socket.gethostname()} has other versions ({detail}); install the client's pinned versions (constraints.txt)")
+                config = RunConfig.from_dict(spec.config, where=f"task {spec.run_id}: config")
+                if cancelled():
+                    return outcome("interrupted", "cancelled before it started")
+                result = record(config, spec.seed, out=out, handle_sigint=False, stop=cancelled)
+            except KeyboardInterrupt:  # a second cancel, or one outside the main thread
+                return outcome("interrupted", "interrupted")
+            except Exception as exc:  # noqa: BLE001 - every error is one line in the sweep's report
+                return outcome("failed", _one_line(exc))
         if result.header.run_id != spec.run_id:
             return outcome("failed", f"the worker derived run id {result.header.run_id}, the client {spec.run_id} (another body file?)")
         if not result.completed:

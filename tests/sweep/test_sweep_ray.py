@@ -1,14 +1,15 @@
 """``mhbp sweep`` on a real local Ray with real MuJoCo: 4 short tasks, logs equal to single runs.
 
 One module-scoped sweep (2 workers) is the reference; the other tests compare with it. The
-experiment is a test file extending experiment 11 (scripted tutor, decisions), so the run ids
-are this module's own in the shared Neo4j.
+experiment is a test file extending experiment 11 (scripted tutor, decisions) with a name of its
+own per session, so the run ids are this session's own in the shared Neo4j (another engineer's
+run of these tests at the same time cannot write into the same live graph).
 """
 
 from __future__ import annotations
 
 import json
-import os
+import uuid
 from pathlib import Path
 
 import pytest
@@ -28,7 +29,7 @@ SEEDS = [0, 1]
 
 @pytest.fixture(scope="module")
 def experiment(tmp_path_factory) -> Path:
-    path = tmp_path_factory.mktemp("exp") / "sweep-test.toml"
+    path = tmp_path_factory.mktemp("exp") / f"sweep-test-{uuid.uuid4().hex[:8]}.toml"
     path.write_text('extends = "experiment-11"\ndescription = "sweep test"\n', encoding="utf-8")
     return path
 
