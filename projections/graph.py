@@ -3,7 +3,9 @@
 One code path serves both modes: offline, ``mhbp project`` feeds a whole log; live, the recorder
 feeds each written event and calls :meth:`GraphProjector.flush` before any engine reads the graph.
 Each flush is one managed write transaction (``session.execute_write``, so transient errors are
-retried) holding the batch's ``UNWIND $rows`` statements and the tracking position
+retried) holding one parameterised statement (``project_batch_*``: ``UNWIND`` subqueries for the
+batch's nodes, links and chain appends; a rare out-of-order chain insert takes a few more) and the
+tracking position
 ``(:Projection {run, name: 'graph'})``; a projector killed anywhere resumes without gaps or
 duplicates, and every write is a ``MERGE`` on ``(run, id)``, so replaying an event is harmless too.
 """
@@ -39,6 +41,7 @@ _CHAIN_FILES = {
     "SEQUENCE": ("project_chain_sequence", "project_chain_insert_sequence"),
     "SpecificSEQUENCE": ("project_chain_specific", "project_chain_insert_specific"),
 }
+_BATCH_FILES = {"SEQUENCE": "project_batch_sequence", "SpecificSEQUENCE": "project_batch_specific"}
 _NODE_FILES = (
     ("actions", "project_actions"),
     ("perceptions", "project_perceptions"),
@@ -83,6 +86,8 @@ class GraphProjector:
     handles = frozenset(
         {RunStarted.KIND, MacroActionCreated.KIND, PerceptionRecorded.KIND, FeedbackGiven.KIND, StateCreated.KIND}
     )
+    atomic_position = True
+    """Data and position are written in one transaction: the graph holds exactly events 0..position."""
 
     def __init__(self, driver: neo4j.Driver, database: str = "neo4j", batch_size: int = DEFAULT_BATCH_SIZE) -> None:
         if batch_size < 1:
@@ -219,6 +224,37 @@ class _Batch:
         self.run, self.chain, self.generic = run, chain, generic
 
     def __call__(self, tx: neo4j.ManagedTransaction) -> None:
+        if self.chain.inserts or (self.run.generic_sequence and self.generic.inserts):
+            self._statements(tx)  # rare: an event logged after a later chain node; inserts go first
+        else:
+            self._one_statement(tx)
+
+    def _one_statement(self, tx: neo4j.ManagedTransaction) -> None:
+        """The usual flush: everything in one parameterised statement (one round trip)."""
+        run = self.run
+        rows = run.rows
+        created = run.created_rel
+        generic = run.generic_sequence
+        tx.run(
+            cypher.load(_BATCH_FILES[run.sequence_rel]),
+            {
+                "run": run.run_id,
+                "header": [run.header] if run.header is not None else [],
+                "actions": rows["actions"],
+                "perceptions": rows["perceptions"],
+                "states": rows["states"],
+                "rewards": rows["rewards"],
+                "created_pids": [r["id"] for r in rows["perceptions"] if r["action_id"] is not None] if created else [],
+                "created_aids": [r["id"] for r in rows["actions"]] if created else [],
+                "pairs": self.chain.pairs,
+                "generic_pairs": self.generic.pairs if generic else [],
+                "position": run.seen,
+                "chain_tail": _list(self.chain.tail),
+                "generic_tail": _list(self.generic.tail if generic else None),
+            },
+        ).consume()
+
+    def _statements(self, tx: neo4j.ManagedTransaction) -> None:
         run, p = self.run, {"run": self.run.run_id}
         if run.header is not None:
             tx.run(cypher.load("project_run"), {**p, **run.header}).consume()

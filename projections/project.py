@@ -5,13 +5,20 @@ options), so a log of an unknown schema version or with a bad event is refused b
 is written. The second pass feeds the projectors; each skips what its tracking position says is
 already applied, so projecting again after a crash resumes, and projecting a complete projection
 again does nothing.
+
+A store that is not a projection of a prefix of the log is rebuilt from scratch, with a notice in
+:attr:`ProjectionResult.rebuilt`: one whose stored position is past the log's last event (a
+recorder killed after its graph got ahead of its log, or a log cut short since), or one whose
+contents (items per event kind) differ from the log's events up to its position (it holds events
+the log lacks, e.g. another recording under the same run id) — checked for a store that writes
+its data and position atomically (the graph), as the tables cut rows past their position themselves.
 """
 
 from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -33,6 +40,8 @@ class ProjectionResult:
     """Projector name → its position before this pass (None: never projected)."""
     fed: int
     """Events handed to at least one projector in this pass."""
+    rebuilt: dict[str, str] = field(default_factory=dict)
+    """Projector name → why its store was dropped and rebuilt (it was not a projection of this log)."""
 
     @property
     def already_complete(self) -> bool:
@@ -53,14 +62,29 @@ def project_log(
     check_header(header, where)
     graph_options(header.config, where)
     status = reader.status()
+    run_id = header.run_id
     with _Bar(progress) as bar:
         task = bar.add("checking", status.count)
+        stored = {name: p.position(run_id) for name, p in projectors.items()}
+        marks = sorted({p for p in stored.values() if p is not None})
+        kinds_at: dict[int, dict[str, int]] = {}
+        kinds: dict[str, int] = {}
         last_index = -1
-        for index, _ in reader.indexed():  # decode everything before writing anything
+        for index, event in reader.indexed():  # decode everything before writing anything
             last_index = index
+            kinds[event.KIND] = kinds.get(event.KIND, 0) + 1
+            if marks and index == marks[0]:
+                kinds_at[marks.pop(0)] = dict(kinds)
             bar.advance(task)
-        before = {name: p.position(header.run_id) for name, p in projectors.items()}
-        result = ProjectionResult(header.run_id, status, last_index, before, 0)
+        rebuilt = {}
+        for name, projector in projectors.items():
+            why = _not_a_prefix(projector, run_id, stored[name], last_index, kinds_at)
+            if why is not None:
+                projector.drop(run_id)
+                stored[name] = None
+                rebuilt[name] = why
+        before = stored
+        result = ProjectionResult(run_id, status, last_index, before, 0, rebuilt)
         if result.already_complete:
             return result
         start = min(-1 if p is None else p for p in before.values())
@@ -77,7 +101,25 @@ def project_log(
                 on_event(index, event)
         for projector in projectors.values():
             projector.flush()
-    return ProjectionResult(header.run_id, status, last_index, before, fed)
+    return ProjectionResult(run_id, status, last_index, before, fed, rebuilt)
+
+
+def _not_a_prefix(projector: Projector, run_id: str, position: int | None, last_index: int,
+                  kinds_at: dict[int, dict[str, int]]) -> str | None:
+    """Why the store is not the projection of events ``0..position`` of the log (None: it is)."""
+    if position is None:
+        return None
+    if position > last_index:
+        return f"it holds events up to {position}, past the log's last event {last_index}"
+    counts = getattr(projector, "counts", None)
+    if counts is None or not getattr(projector, "atomic_position", False):
+        return None  # a store whose data may run past its position (tables) cuts that itself on resume
+    expected = kinds_at.get(position, {})
+    for kind, have in sorted(counts(run_id).items()):
+        want = expected.get(kind, 0)
+        if have != want:
+            return f"it holds {have} {kind} items where the log's events up to {position} make {want}"
+    return None
 
 
 class RenamingProjector:

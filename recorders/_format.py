@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import typing
+from pathlib import Path
 from typing import Any
 
 from mcap.writer import CompressionType
@@ -31,6 +32,16 @@ WRITER_METADATA = "mhbp.writer"
 RECOVERY_METADATA = "mhbp.recovery"
 """MCAP metadata record that ``mhbp log recover`` adds: what the truncated input was."""
 
+JOURNAL_SUFFIX = ".journal"
+"""Suffix of the side file holding the open chunk's records while a log is written."""
+
+
+def journal_path(path: Path) -> Path:
+    """The journal of the log at ``path``: ``LOG`` + ``.journal`` (see :mod:`recorders.writer`)."""
+    path = Path(path)
+    return path.with_name(path.name + JOURNAL_SUFFIX)
+
+
 TOPIC_KINDS: dict[str, str] = {cls.TOPIC: kind for kind, cls in EVENT_TYPES.items()}
 if len(TOPIC_KINDS) != len(EVENT_TYPES):  # pragma: no cover - guards edits of events.py
     raise RuntimeError("two event kinds share one MCAP topic")
@@ -46,10 +57,10 @@ def channel_kind(topic: str, metadata: dict[str, str]) -> str:
     return metadata.get("kind") or TOPIC_KINDS.get(topic, topic)
 
 
-def writer_metadata(flush_ns: int) -> dict[str, str]:
+def writer_metadata(flush_ns: int, chunk_size: int = CHUNK_SIZE) -> dict[str, str]:
     """The ``mhbp.writer`` metadata: settings a rewrite (recovery) needs to chunk the same way."""
     return {
-        "chunk_size": str(CHUNK_SIZE),
+        "chunk_size": str(chunk_size),
         "compression": COMPRESSION_NAME,
         "flush_ns": str(flush_ns),
         "library": LIBRARY,
@@ -76,7 +87,7 @@ def header_from_metadata(data: dict[str, str], where: str) -> RunStarted:
         for name, text in data.items():
             payload[name] = text if hints.get(name) is str else json.loads(text)
         event = from_dict(RunStarted.KIND, payload)
-    except (ValueError, LogError) as exc:
+    except (ValueError, RecursionError, LogError) as exc:
         raise LogCorruptError(f"{where}: the '{HEADER_METADATA}' metadata is not a valid run header: {exc}") from None
     assert isinstance(event, RunStarted)
     return event

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import struct
+
 from mcap.opcode import Opcode
 from mcap.records import Chunk, Header, Message, Metadata
 
@@ -18,12 +20,15 @@ from mhbp.errors import LogCorruptError
 from recorders import _format as fmt
 from recorders._mcap_io import (
     MAGIC,
+    MAX_CHUNK_BYTES,
+    MESSAGE_HEAD,
     NOT_A_LOG,
     RECORD_HEAD,
     Incomplete,
     Source,
     chunk_records,
     opcode_name,
+    parse,
     read_record,
 )
 
@@ -50,6 +55,9 @@ class Layout:
     """For a truncated file: why the scan stopped."""
     end: int = 0
     """Byte offset where the readable data section ends."""
+    journal: list[tuple[str, Message]] = field(default_factory=list)
+    """For a truncated file: ``(kind, message)`` of the events after its last whole chunk that its
+    journal (``LOG.journal``, see :mod:`recorders.writer`) holds, in order."""
 
 
 def locate(src: Source, *, scan: bool = False) -> Layout:
@@ -144,7 +152,55 @@ def _by_scan(src: Source, *, forced: bool, until: int | None = None) -> Layout:
             break
         pos = after
     layout.end = pos
+    if until is None:
+        _add_journal(src, walker)
     return layout
+
+
+def _add_journal(src: Source, walker: _Chunks) -> None:
+    """Append the journal's whole records that continue the chunks (a writer killed mid-chunk).
+
+    The journal may repeat events of the last chunk (killed between writing a chunk and emptying
+    the journal): those are skipped. Reading stops at the first cut, damaged or out-of-place
+    record; what came before it is kept."""
+    path = fmt.journal_path(src.path)
+    try:
+        with open(path, "rb") as handle:
+            data = handle.read(MAX_CHUNK_BYTES)
+    except OSError:
+        return
+    lay = walker.layout
+    pos = 0
+    taken = 0
+    while len(data) - pos >= RECORD_HEAD:
+        opcode, length = struct.unpack_from("<BQ", data, pos)
+        start = pos + RECORD_HEAD
+        if length > len(data) - start:
+            break  # the writer was killed while appending this record
+        body = data[start : start + length]
+        if opcode == Opcode.MESSAGE and length >= MESSAGE_HEAD:
+            channel_id, sequence, log_time, _ = struct.unpack_from("<HIQQ", body)
+            kind = walker.kinds_by_channel.get(channel_id)
+            if sequence >= lay.message_count:
+                if kind is None or sequence != lay.message_count or log_time < lay.last_t_ns:
+                    break
+                lay.journal.append((kind, Message(channel_id, log_time, body[MESSAGE_HEAD:], log_time, sequence)))
+                lay.kinds[kind] = lay.kinds.get(kind, 0) + 1
+                lay.message_count += 1
+                lay.last_t_ns = log_time
+                lay.last_kind, lay.last_data = kind, body[MESSAGE_HEAD:]
+                taken += 1
+        elif opcode == Opcode.CHANNEL:
+            try:
+                record = parse(src, lay.end, opcode, body)
+            except LogCorruptError:
+                break
+            walker.kinds_by_channel.setdefault(record.id, fmt.channel_kind(record.topic, record.metadata))
+        elif opcode != Opcode.SCHEMA:
+            break
+        pos = start + length
+    if taken:
+        lay.stopped += f"; {taken} more events from the journal {path.name}"
 
 
 def _from_summary(src: Source) -> Layout:

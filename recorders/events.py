@@ -21,7 +21,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
-from mhbp.errors import LogVersionError, did_you_mean
+from mhbp.errors import LogCorruptError, LogVersionError, did_you_mean
 from recorders._codec import build, plain
 
 SCHEMA_VERSION = 1
@@ -329,11 +329,16 @@ def to_dict(event: Event) -> dict[str, Any]:
 
 
 def encode(event: Event) -> bytes:
-    """Canonical JSON bytes: sorted keys, no spaces, finite floats only."""
+    """Canonical JSON bytes: sorted keys, no spaces, within :func:`check_bounds` (finite floats …)."""
     try:
-        return json.dumps(to_dict(event), sort_keys=True, separators=(",", ":"), allow_nan=False).encode()
+        payload = to_dict(event)
     except ValueError as exc:
         raise LogVersionError(f"{event.KIND} at t={event.t_ns} ns has a non-finite number: {exc}") from None
+    try:
+        check_bounds(payload, event.KIND)
+    except LogCorruptError as exc:
+        raise LogVersionError(f"{exc.message} (at t={event.t_ns} ns); refusing to write it") from None
+    return json.dumps(payload, sort_keys=True, separators=(",", ":"), allow_nan=False).encode()
 
 
 def from_dict(kind: str, payload: dict[str, Any]) -> Event:
@@ -357,12 +362,96 @@ def from_dict(kind: str, payload: dict[str, Any]) -> Event:
     return build(cls, data, kind)
 
 
+MAX_DEPTH = 16
+"""Deepest nesting of arrays and objects in an event payload (real events stay under 6)."""
+MAX_STRING = 4096
+"""Longest string (characters) in an event payload: a name, a note, a reason (Neo4j cannot index
+much more than 8 kB, and no real event comes near)."""
+MIN_INT, MAX_INT = -(2**63), 2**63 - 1
+"""Integers are 64-bit signed, as in Neo4j and Parquet."""
+_DIGITS = 20
+"""Characters of the longest literal that can be in the int64 range (sign included)."""
+
+
+def check_bounds(payload: Any, kind: str) -> None:
+    """Refuse a payload nested deeper than :data:`MAX_DEPTH`, with an integer outside int64, a string
+    longer than :data:`MAX_STRING` or a non-finite float. Encoding and decoding both apply it, so no
+    command ever writes or stores what another refuses. Iterative: a crafted depth cannot overflow."""
+    stack: list[tuple[Any, int]] = [(payload, 1)]
+    while stack:
+        value, depth = stack.pop()
+        cls = type(value)
+        if cls is str:
+            if len(value) > MAX_STRING:
+                raise _out_of_bounds(kind, f"a string of {len(value)} characters (limit {MAX_STRING})")
+        elif cls is int:
+            if not MIN_INT <= value <= MAX_INT:
+                raise _out_of_bounds(kind, f"the integer {_short(value)} outside the 64-bit range")
+        elif cls is float:
+            if value != value or value in (_INF, -_INF):
+                raise _out_of_bounds(kind, f"the non-finite number {value!r}")
+        elif cls is dict or cls is list or cls is tuple:
+            if depth > MAX_DEPTH:
+                raise _out_of_bounds(kind, f"arrays/objects nested deeper than {MAX_DEPTH}")
+            items = value.items() if cls is dict else enumerate(value)
+            for key, item in items:
+                if cls is dict and len(key) > MAX_STRING:
+                    raise _out_of_bounds(kind, f"a key of {len(key)} characters (limit {MAX_STRING})")
+                if type(item) in _LEAVES:
+                    continue
+                stack.append((item, depth + 1))
+
+
+_INF = float("inf")
+_LEAVES = frozenset({bool, type(None)})
+
+
+def _short(value: int) -> str:
+    text = str(value) if value.bit_length() < 400 else f"of {value.bit_length()} bits"
+    return text if len(text) <= 40 else text[:20] + "…"
+
+
+def _out_of_bounds(kind: str, what: str) -> LogCorruptError:
+    return LogCorruptError(
+        f"{kind} event holds {what}",
+        hint="mHBP never writes such an event: the log was damaged or crafted",
+    )
+
+
+def _parse_int(text: str) -> int:
+    if len(text) > _DIGITS:
+        raise _BigInt(text)
+    return int(text)
+
+
+def _parse_constant(text: str) -> Any:
+    raise _NonFinite(text)
+
+
+class _BigInt(ValueError):
+    pass
+
+
+class _NonFinite(ValueError):
+    pass
+
+
+_DECODER = json.JSONDecoder(parse_int=_parse_int, parse_constant=_parse_constant)
+
+
 def decode(kind: str, data: bytes) -> Event:
-    """Parse one message's JSON bytes into a typed event."""
+    """Parse one message's JSON bytes into a typed event (bounded: see :func:`check_bounds`)."""
     try:
-        payload = json.loads(data)
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        payload = _DECODER.decode(data.decode())
+    except _BigInt as exc:
+        raise _out_of_bounds(kind, f"an integer literal of {len(str(exc))} digits, outside the 64-bit range") from None
+    except _NonFinite as exc:
+        raise _out_of_bounds(kind, f"the non-finite number {exc}") from None
+    except RecursionError:
+        raise _out_of_bounds(kind, f"arrays/objects nested deeper than {MAX_DEPTH}") from None
+    except (UnicodeDecodeError, ValueError) as exc:
         raise LogVersionError(f"{kind} message is not valid JSON: {exc}") from None
     if not isinstance(payload, dict):
         raise LogVersionError(f"{kind} message is not a JSON object")
+    check_bounds(payload, kind)
     return from_dict(kind, payload)

@@ -116,6 +116,12 @@ class LogReader:
                     last_t = record.log_time
                     yield offset, index, kind, record.log_time, record.data
                     index += 1
+            for kind, record in self._layout.journal:  # events after the last whole chunk
+                if record.sequence != index or record.log_time < last_t:
+                    raise src.corrupt(self._layout.end, f"journal event {index} is out of order")
+                last_t = record.log_time
+                yield self._layout.end, index, kind, record.log_time, record.data
+                index += 1
             if index != self._layout.message_count:
                 raise src.corrupt(
                     self._layout.end, f"the summary counts {self._layout.message_count} events, the chunks hold {index}"

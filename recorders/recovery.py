@@ -54,7 +54,7 @@ def recover(source: Path, target: Path, *, force: bool = False) -> tuple[LogStat
     temp = Path(temp_name)
     try:
         events = reader.events()
-        with LogWriter(temp, reader.header, flush_seconds=flush_seconds,
+        with LogWriter(temp, reader.header, flush_seconds=flush_seconds, chunk_size=_chunk_size(reader),
                        metadata={fmt.RECOVERY_METADATA: note}) as writer:
             next(events)  # the header, already written by LogWriter
             for event in events:
@@ -73,3 +73,12 @@ def _flush_seconds(reader: LogReader) -> float:
     except ValueError:
         flush_ns = 1_000_000_000
     return flush_ns / 1e9 if flush_ns > 0 else 1.0
+
+
+def _chunk_size(reader: LogReader) -> int:
+    settings = reader.metadata.get(fmt.WRITER_METADATA, {})
+    try:
+        size = int(settings.get("chunk_size", str(fmt.CHUNK_SIZE)))
+    except ValueError:
+        size = fmt.CHUNK_SIZE
+    return size if 1024 <= size <= fmt.CHUNK_SIZE else fmt.CHUNK_SIZE

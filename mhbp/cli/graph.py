@@ -76,6 +76,13 @@ def _project(
         graph_before = graph_stats(driver, database, run_id) if neo4j else ({}, {})
         rows_before = projectors["tables"].counts(run_id) if tables is not None else {}
         result = project_log(log, projectors, progress=progress)
+        for name, why in sorted(result.rebuilt.items()):
+            typer.echo(f"notice: the {name} of run {result.run_id} was not a projection of this log ({why}): "
+                       "dropped and rebuilt from the log", err=True)
+        if "graph" in result.rebuilt:
+            graph_before = ({}, {})
+        if "tables" in result.rebuilt:
+            rows_before = {}
         typer.echo(f"log:    {log}")
         typer.echo(f"status: {result.status.message}")
         if not result.status.complete:

@@ -68,18 +68,11 @@ def info(file: Path = _FILE) -> None:
 
 
 def _check_decodable(reader) -> None:  # noqa: ANN001 - recorders.reader.LogReader, imported lazily
-    """Decode the first event of every kind: an unknown kind or a newer schema version fails here
-    (the summary above stays readable) instead of in the next command that reads the log."""
-    from recorders.events import decode
-
-    seen: set[str] = set()
-    for index, kind, _, data in reader.raw():
-        if kind not in seen:
-            seen.add(kind)
-            try:
-                decode(kind, data)
-            except MhbpError as exc:
-                raise type(exc)(f"{reader.path}, event {index}: {exc.message}", hint=exc.hint) from None
+    """Decode every event, as ``cat`` and ``project`` do: an unknown kind, a newer schema version or
+    an out-of-bounds value (see ``recorders.events.check_bounds``) fails here, naming the event (the
+    summary above stays readable), instead of in the next command that reads the log."""
+    for _ in reader.indexed():
+        pass
 
 
 @log_app.command("cat")

@@ -56,9 +56,14 @@ def record_command(
         help="Where the engines read their memory: 'inproc' (in-process, fast, the default) or 'neo4j' (query the live graph). "
              "Both give the same log. Default: the config's decision.memory.",
     ),
+    graph: str = typer.Option(
+        "live", "--graph", metavar="live|after|none",
+        help="When the Neo4j graph is built: 'live' (during the run, behind the log, in a background thread), "
+             "'after' (from the finished log, once the run ends) or 'none' (later, with 'mhbp project LOG').",
+    ),
 ) -> None:
     """Run an experiment: the agent babbles, brainstorms, decides and is rewarded while every event
-    goes to an MCAP log and, live, into the Neo4j graph. Ctrl-C ends the run cleanly (the log is complete)."""
+    goes to an MCAP log and (see --graph) into the Neo4j graph. Ctrl-C ends the run cleanly (the log is complete)."""
     from mhbp.run.record import record, resolve_config
 
     config = resolve_config(target, sim_seconds=sim_seconds, tutor=tutor, body=body, memory=memory)
@@ -74,7 +79,7 @@ def record_command(
             typer.echo(f"foxglove: live view on {live.url} (Foxglove: Open connection → Foxglove WebSocket; layout data/foxglove-layout.json)")
         with progress if progress is not None else _Null():
             result = record(config, seed, out=output, realtime=realtime, on_step=on_step, on_start=on_start, run_id=run_id,
-                            observers=[live] if live is not None else ())
+                            observers=[live] if live is not None else (), graph=graph)
             if on_step is not None:
                 on_step(result.stats, final=True)
     finally:
@@ -142,7 +147,7 @@ def _summary(result: Any) -> None:
         f"log      {result.path} ({s.ended})",
         f"run      {result.header.run_id}",
         f"time     {s.sim_ns / 1e9:.1f} s simulated in {result.wall_seconds:.1f} s wall "
-        f"(real-time factor {rtf:.2f}{'' if math.isfinite(rtf) else ''}; {result.flush_seconds:.1f} s in graph writes)",
+        f"(real-time factor {rtf:.2f}{'' if math.isfinite(rtf) else ''}; {_graph_line(result)})",
         f"events   {s.events}",
         f"actions  {actions}; {s.micro_actions} micro-actions",
         f"cycles   {s.cycles}: decisions taken {s.decisions_taken}, fallbacks {s.fallbacks} ({fallbacks}); "
@@ -152,6 +157,14 @@ def _summary(result: Any) -> None:
     if s.rejected_inputs:
         lines.append(f"rejected {s.rejected_inputs} tutor message(s)")
     typer.echo("\n".join(lines))
+
+
+def _graph_line(result: Any) -> str:
+    if result.graph == "live":
+        return f"{result.flush_seconds:.1f} s waiting for the live graph"
+    if result.graph == "after":
+        return f"graph projected after the run in {result.graph_seconds:.1f} s"
+    return "no graph: project it with 'mhbp project LOG'"
 
 
 @tutor_app.command("reward")

@@ -13,6 +13,8 @@ from mhbp.errors import ConfigError, LogError, did_you_mean
 from mhbp.ids import run_id_problem
 
 TUTOR_KINDS = ("scripted", "human", "none")
+GRAPH_MODES = ("live", "after", "none")
+"""``mhbp record --graph``: build the Neo4j graph during the run, after it, or not at all."""
 
 
 def resolve_config(
@@ -79,3 +81,19 @@ def check_output(out: Path) -> Path:
 def partial_path(out: Path) -> Path:
     """Where the log is written until the run ends cleanly."""
     return out.with_name(out.name + ".partial")
+
+
+def check_graph_mode(config: RunConfig, graph: str) -> None:
+    """``graph`` is a graph mode, and one the run's engines can live with (the ``neo4j`` memory
+    reads the graph during the run, so it needs ``live``)."""
+    if graph not in GRAPH_MODES:
+        raise ConfigError(
+            f"--graph {graph!r} is not a graph mode{did_you_mean(graph, GRAPH_MODES)}; use one of {', '.join(GRAPH_MODES)}"
+        )
+    memory = getattr(config.decision, "memory", "neo4j")
+    if graph != "live" and config.decision.enabled and memory == "neo4j":
+        raise ConfigError(
+            f"--graph {graph} leaves the graph empty during the run, but the Decision Engine's memory "
+            f"'{memory}' reads it every cycle",
+            hint="use --graph live, or the in-process memory (--memory inproc)",
+        )

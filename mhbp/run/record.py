@@ -8,6 +8,13 @@ What recording adds to the session: the log file, a lease on the run id in the g
 recording of the same run id is refused, see :mod:`mhbp.run.lease`), the human tutor's socket,
 Ctrl-C/SIGTERM handling and ``--realtime`` pacing.
 
+The graph (``graph=``, ``mhbp record --graph``): ``live`` (default) projects the events in a
+background thread as soon as the log has them on disk (:class:`projections.live.LiveGraph`: the
+graph follows the log, never leads it); ``after`` projects the finished log once the run ends;
+``none`` leaves it to ``mhbp project``. A live graph that fails does not stop the recording (unless
+an engine needs it): the log is finished and renamed, then the failure is raised (one line; ``mhbp
+project LOG`` rebuilds the graph from the log).
+
 The log is written to ``LOG.partial`` and renamed to ``LOG`` only when the run ended cleanly
 (completed, or interrupted with Ctrl-C or SIGTERM); a crash leaves the readable ``.partial`` and never
 touches an existing ``LOG``.
@@ -34,9 +41,9 @@ from mhbp.errors import GraphError, LogError, MhbpError, Neo4jUnavailableError
 from mhbp.graphdb.connect import driver_or_open
 from mhbp.run.header import make_header
 from mhbp.run.lease import RunLease
-from mhbp.run.options import check_output, check_run_id, check_seed, partial_path, resolve_config
+from mhbp.run.options import check_graph_mode, check_output, check_run_id, check_seed, partial_path, resolve_config
 from mhbp.run.pacing import Pacer
-from mhbp.run.session import MemoryFactory, Session, graph_memory
+from mhbp.run.session import Memory, MemoryFactory, Session, graph_memory, live_graph_memory, no_graph_memory
 from mhbp.run.stats import AgentStats
 from mhbp.run.tutor import TutorServer
 from recorders.events import Event, RunEnded, RunStarted
@@ -53,8 +60,12 @@ class RecordResult:
     stats: AgentStats
     wall_seconds: float
     flush_seconds: float
-    """Wall time spent in graph projector flushes (Neo4j writes)."""
+    """Wall time the recording waited for the graph (a full queue, syncs before engine reads)."""
     completed: bool
+    graph: str = "live"
+    """``live``, ``after`` or ``none``: how the graph was (or was not) built."""
+    graph_seconds: float = 0.0
+    """Wall time of the projection after the run (``graph="after"``)."""
 
     @property
     def realtime_factor(self) -> float:
@@ -79,16 +90,20 @@ def record(
     inputs: Any = None,
     observers: Iterable[object] = (),
     memory: MemoryFactory = graph_memory,
+    graph: str = "live",
 ) -> RecordResult:
     """Record one run; see the module docstring. ``driver``/``database`` default to ``resolve_settings()``.
 
     ``run_id`` replaces the derived run id (two recordings with the same id and inputs give the same
     bytes). ``inputs`` replaces the human tutor's socket with another :class:`~mhbp.run.inputs.InputSource`
     (e.g. :class:`~mhbp.run.inputs.LogInputSource` to re-apply a log's tutor input). ``observers``
-    watch the run and ``memory`` builds what it remembers into (see :mod:`mhbp.run.session`)."""
+    watch the run and ``memory`` builds what it remembers into (see :mod:`mhbp.run.session`); with
+    the default :func:`~mhbp.run.session.graph_memory`, ``graph`` says when the Neo4j graph is
+    built: ``live``, ``after`` or ``none`` (module doc)."""
     check_seed(seed)
     if run_id is not None:
         check_run_id(run_id)
+    check_graph_mode(config, graph)
     config = complete_engine_settings(config)  # the header carries every extra engine's settings
     body = load_body(config.body.path)
     header = make_header(config, seed, body, run_id)
@@ -99,7 +114,12 @@ def record(
     lease = RunLease(driver, database, header.run_id)  # the run writes the graph of its run id
     try:
         lease.acquire()  # before the run's graph is dropped: a second recording of the run id stops here
-        remembered = memory(driver, database, header.run_id, key=None)
+        if memory is not graph_memory:
+            remembered = memory(driver, database, header.run_id, key=None)
+        elif graph == "live":
+            remembered = live_graph_memory(driver, database, header.run_id)
+        else:
+            remembered = no_graph_memory(driver, database, header.run_id, graph)
         tutor_ctx: Any = nullcontext(None)
         if config.tutor.kind == "human" and inputs is None:
             tutor_ctx = TutorServer(header.run_id, announce=tutor_announce)
@@ -115,6 +135,9 @@ def record(
                 writer = sink.inner = LogWriter(partial, header, flush_seconds=config.run.flush_seconds)
             except OSError as exc:
                 raise LogError(f"cannot start the log {partial}: {exc.strerror or exc}", hint="free some space or choose another -o") from None
+            attach = getattr(remembered.projector, "attach", None)
+            if attach is not None:
+                attach(writer)  # the live graph applies only what this log has on disk
             if on_start is not None:
                 on_start(header, partial)
             wall0 = time.perf_counter()
@@ -126,40 +149,66 @@ def record(
                 failure = _io_failure(exc, partial, writer)
                 if failure is None:
                     reason = "interrupted" if isinstance(exc, KeyboardInterrupt) else f"error: {type(exc).__name__}: {exc}"
-                    _close(writer, session, RunEnded(t_ns=session.time_ns, reason=reason[:500]))
+                    _close(writer, session, remembered, RunEnded(t_ns=session.time_ns, reason=reason[:500]))
                     if isinstance(exc, KeyboardInterrupt):
                         os.replace(partial, out)
                     raise
-                _end_after(failure, writer, session, RunEnded(t_ns=session.time_ns, reason=f"error: {failure}"[:500]))
+                _end_after(failure, writer, session, remembered, RunEnded(t_ns=session.time_ns, reason=f"error: {failure}"[:500]))
                 raise failure from None
             try:
-                _close(writer, session, session.ended_event())
+                graph_failure = _close(writer, session, remembered, session.ended_event())
             except BaseException as exc:
                 failure = _io_failure(exc, partial, writer)
                 if failure is None:
                     raise
-                _end_after(failure, writer, session, None)
+                _end_after(failure, writer, session, remembered, None)
                 raise failure from None
             wall = time.perf_counter() - wall0
         os.replace(partial, out)
-        return RecordResult(out, header, stats, wall, session.flush_seconds, completed=stats.ended == "completed")
+        if graph_failure is not None:
+            raise graph_failure  # the log is complete and has its name: one line, non-zero exit
+        graph_seconds = 0.0
+        if graph == "after":
+            from projections.graph import GraphProjector
+            from projections.project import project_log
+
+            start = time.perf_counter()
+            project_log(out, {"graph": GraphProjector(driver, database=database)})
+            graph_seconds = time.perf_counter() - start
+        return RecordResult(out, header, stats, wall, session.flush_seconds, completed=stats.ended == "completed",
+                            graph=graph, graph_seconds=graph_seconds)
     finally:
         lease.release()
         if own_driver:
             driver.close()
 
 
-def _close(writer: LogWriter, session: Session, ended: RunEnded, *, graph: bool = True) -> None:
-    """Append ``RunEnded`` to the log and (unless ``graph`` is False) the live graph, finish the file."""
+def _close(writer: LogWriter, session: Session, memory: Memory, ended: RunEnded, *, graph: bool = True) -> GraphError | None:
+    """Append ``RunEnded`` to the log and (unless ``graph`` is False) the graph, finish the file,
+    stop the live graph.
+
+    Returns the live graph's failure instead of raising it: the log is complete whatever it is,
+    and the caller names it before reporting the failure (None with ``graph=False``)."""
+    failure: GraphError | None = None
     try:
         index = writer.count
         writer.close(ended)
         if graph:
-            session.end(index, ended)
+            try:
+                session.end(index, ended)
+            except GraphError as exc:
+                failure = exc
         else:
             session.stats.events += 1
     finally:
         writer.close()
+        close = getattr(memory.projector, "close", None)
+        try:
+            if close is not None:
+                close()
+        except GraphError as exc:
+            failure = failure or exc
+    return failure if graph else None
 
 
 def _io_failure(exc: BaseException, partial: Path, writer: LogWriter) -> MhbpError | None:
@@ -183,16 +232,25 @@ def _io_failure(exc: BaseException, partial: Path, writer: LogWriter) -> MhbpErr
     return Neo4jUnavailableError(f"{one_line}; the recording stopped and its log is kept as {partial}", hint=hint)
 
 
-def _end_after(failure: MhbpError, writer: LogWriter, session: Session, ended: RunEnded | None) -> None:
+def _end_after(failure: MhbpError, writer: LogWriter, session: Session, memory: Memory, ended: RunEnded | None) -> None:
     """Finish the log after ``failure``, never through the graph: on a full disk write nothing more
-    (what is on disk stays readable), else append ``ended`` and the footer when the disk takes them."""
-    if isinstance(failure, LogError) or ended is None:
-        writer.abandon()
-        return
+    (what is on disk stays readable), else append ``ended`` and the footer when the disk takes them.
+    The live graph's thread is stopped either way (its own failure is part of ``failure``)."""
     try:
-        _close(writer, session, ended, graph=False)
-    except OSError:
-        writer.abandon()
+        if isinstance(failure, LogError) or ended is None:
+            writer.abandon()
+            return
+        try:
+            _close(writer, session, memory, ended, graph=False)
+        except OSError:
+            writer.abandon()
+    finally:
+        close = getattr(memory.projector, "close", None)
+        if close is not None:
+            try:
+                close()
+            except MhbpError:
+                pass  # already reported as ``failure``
 
 
 class _LateSink:

@@ -77,6 +77,58 @@ def graph_memory(driver: Any, database: str, run_id: str, *, key: str | None = N
     return Memory(projector, GraphReader(driver, database, key), lambda: inner.drop(key))
 
 
+def live_graph_memory(driver: Any, database: str, run_id: str) -> Memory:
+    """The Neo4j graph of a recording, fed behind its log by a background thread
+    (:class:`~projections.live.LiveGraph`; bind the log with ``memory.projector.attach(writer)``)."""
+    from projections.live import LiveGraph
+
+    inner = GraphProjector(driver, database=database)
+    inner.drop(run_id)
+    return Memory(LiveGraph(inner), GraphReader(driver, database, run_id), lambda: inner.drop(run_id))
+
+
+def no_graph_memory(driver: Any, database: str, run_id: str, mode: str) -> Memory:
+    """No live graph (``--graph after|none``): events go to the log only, a graph read is refused.
+    A graph stored under the run id is dropped all the same (it would not match the new log)."""
+    inner = GraphProjector(driver, database=database)
+    inner.drop(run_id)
+    return Memory(_NoGraph(), _NoGraphReader(run_id, mode), lambda: inner.drop(run_id))  # type: ignore[arg-type]
+
+
+class _NoGraph:
+    """The projector of a run without a live graph."""
+
+    def attach(self, log: Any) -> None:
+        return None
+
+    def process_event(self, index: int, event: Event) -> None:
+        return None
+
+    def flush(self) -> None:
+        return None
+
+    sync = flush
+
+    def close(self) -> None:
+        return None
+
+
+class _NoGraphReader:
+    """Stands in for the graph reader when the run builds no live graph: any read is refused."""
+
+    def __init__(self, run_id: str, mode: str) -> None:
+        self.run_id = run_id
+        self._mode = mode
+
+    def query(self, name: str, **params: Any) -> list[dict[str, Any]]:
+        from mhbp.errors import ConfigError
+
+        raise ConfigError(
+            f"an engine read the graph (query '{name}') but this recording builds it {self._mode!r}, not live",
+            hint="record with --graph live, or with a memory that does not read Neo4j",
+        )
+
+
 class _Projecting:
     """The agent's projector: times the live projector (flushes may write Neo4j), then tells observers."""
 

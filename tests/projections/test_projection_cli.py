@@ -64,3 +64,32 @@ def test_project_needs_a_target(tmp_path, run_id) -> None:
     log = _synthetic.write_log(tmp_path / "r.mcap", _synthetic.events(run_id, 50, seed=3))
     result = _mhbp("project", str(log), "--no-neo4j", "--no-progress")
     assert result.code != 0 and "--tables DIR" in result.output
+
+
+def test_project_rebuilds_a_graph_that_is_ahead_of_its_log(tmp_path, run_id, neo4j_driver, neo4j_settings, cleanup) -> None:
+    """A graph past the log's last event (a killed recorder's, before issue 16 item 3) is rebuilt, with a notice."""
+    events = list(_synthetic.events(run_id, 900, seed=4))
+    longer = _synthetic.write_log(tmp_path / "long.mcap", iter(events))
+    shorter = _synthetic.write_log(tmp_path / "short.mcap", iter(events[:600]))
+    fresh = _mhbp("project", str(shorter), "--no-progress")
+    assert fresh.code == 0, fresh.output
+    expected = graph_fingerprint(neo4j_driver, neo4j_settings.database, run_id)
+    assert _mhbp("project", str(longer), "--no-progress").code == 0  # now the graph is ahead of `shorter`
+    again = _mhbp("project", str(shorter), "--no-progress")
+    assert again.code == 0, again.output
+    assert "nothing to do" not in again.output
+    assert "past the log's last event 599" in again.output and "rebuilt from the log" in again.output
+    assert graph_fingerprint(neo4j_driver, neo4j_settings.database, run_id) == expected
+
+
+def test_project_rebuilds_a_graph_holding_events_its_log_lacks(tmp_path, run_id, neo4j_driver, neo4j_settings, cleanup) -> None:
+    """Same run id, same length, other events: the counts up to the stored position give it away."""
+    mine = _synthetic.write_log(tmp_path / "mine.mcap", _synthetic.events(run_id, 700, seed=5))
+    other = _synthetic.write_log(tmp_path / "other.mcap", _synthetic.events(run_id, 700, seed=6))
+    assert _mhbp("project", str(mine), "--no-progress").code == 0
+    expected = graph_fingerprint(neo4j_driver, neo4j_settings.database, run_id)
+    assert _mhbp("project", str(other), "--no-progress").code == 0
+    back = _mhbp("project", str(mine), "--no-progress")
+    assert back.code == 0, back.output
+    assert "was not a projection of this log" in back.output
+    assert graph_fingerprint(neo4j_driver, neo4j_settings.database, run_id) == expected

@@ -114,7 +114,7 @@ def test_recover_rewrites_a_truncated_log_as_a_complete_one(tmp_path: Path) -> N
     assert after.complete and not before.complete
     assert events == truncated and after.count == before.count
     assert open_log(out).metadata["mhbp.recovery"]["events"] == str(before.count)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["child.py", "fixed.mcap", "sleep.mcap"]  # no temp left
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["child.py", "fixed.mcap", "sleep.mcap", "sleep.mcap.journal"]  # no temp left (the killed writer's journal stays)
 
     again = invoke("log", "recover", str(path), str(out), app=log_cli())
     assert again.code != 0 and "exists; pass --force" in again.output

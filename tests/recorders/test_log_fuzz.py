@@ -24,7 +24,7 @@ def log(tmp_path_factory: pytest.TempPathFactory) -> tuple[bytes, list]:
     path = tmp_path_factory.mktemp("fuzz") / "base.mcap"
     header = sample_header()
     events = [header, *sample_run(6, np.random.default_rng(9)), *one_of_each(7_000_000_000)]
-    with LogWriter(path, header) as writer:
+    with LogWriter(path, header, chunk_size=4096) as writer:  # small chunks: many to damage
         for event in events[1:-1]:
             writer.write(event)
         writer.close(events[-1])

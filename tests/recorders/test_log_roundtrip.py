@@ -16,10 +16,11 @@ from recorders.reader import open_log, read_events
 from recorders.writer import LogWriter
 
 
-def _write(path: Path, seconds: float, seed: int, *, flush_seconds: float = 1.0) -> list:
+def _write(path: Path, seconds: float, seed: int, *, flush_seconds: float = 1.0, chunk_size: int | None = None) -> list:
     header = sample_header(seed=seed)
     events = [header, *sample_run(seconds, np.random.default_rng(seed))]
-    with LogWriter(path, header, flush_seconds=flush_seconds) as writer:
+    extra = {} if chunk_size is None else {"chunk_size": chunk_size}
+    with LogWriter(path, header, flush_seconds=flush_seconds, **extra) as writer:
         for event in events[1:]:
             writer.write(event)
         end = RunEnded(events[-1].t_ns, "completed")

@@ -182,3 +182,41 @@ def test_disabled_engines_never_act(tmp_path, neo4j_driver, neo4j_settings, clea
     events, _ = read_events(out)
     assert not any(isinstance(e, MacroActionCreated) for e in events)
     assert result.stats.cycles >= 5 and result.stats.micro_actions == 0
+
+
+def _no_graph_reads(config):  # noqa: ANN001, ANN202 - a run none of whose engines reads the graph
+    import dataclasses as dc
+
+    return dc.replace(config, decision=dc.replace(config.decision, enabled=False),
+                      brainstorm=dc.replace(config.brainstorm, enabled=False))
+
+
+def test_graph_after_projects_the_finished_log_and_none_leaves_no_graph(tmp_path, run_id, cleanup, neo4j_driver, neo4j_settings) -> None:
+    from projections.fingerprint import graph_fingerprint
+    from projections.graph import GraphProjector
+    from projections.project import project_events_as
+    from recorders.reader import read_events
+
+    cleanup.extend([run_id, run_id + "-fresh"])
+    db = neo4j_settings.database
+    config = _no_graph_reads(resolve_config("baseline", sim_seconds=4))
+    after = record(config, 1, out=tmp_path / "after.mcap", driver=neo4j_driver, database=db, run_id=run_id, graph="after")
+    assert after.graph == "after" and after.completed
+    events, _ = read_events(after.path)
+    project_events_as(neo4j_driver, db, events, run_id + "-fresh")
+    assert graph_fingerprint(neo4j_driver, db, run_id) == graph_fingerprint(neo4j_driver, db, run_id + "-fresh")
+    none = record(config, 1, out=tmp_path / "none.mcap", driver=neo4j_driver, database=db, run_id=run_id, graph="none")
+    assert none.graph == "none" and none.path.read_bytes() == after.path.read_bytes()  # the graph never shapes the log
+    assert GraphProjector(neo4j_driver, db).position(run_id) is None
+
+
+def test_graph_modes_are_checked_before_anything_runs(tmp_path) -> None:
+    from mhbp.errors import ConfigError
+
+    config = resolve_config("baseline", sim_seconds=2)
+    with pytest.raises(ConfigError, match=r"not a graph mode \(did you mean 'live'\?\)"):
+        record(config, 0, out=tmp_path / "x.mcap", graph="lve")
+    if getattr(config.decision, "memory", "neo4j") == "neo4j":
+        with pytest.raises(ConfigError, match="reads it every cycle"):
+            record(config, 0, out=tmp_path / "x.mcap", graph="none")
+    assert not list(tmp_path.iterdir())
