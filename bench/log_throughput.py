@@ -1,6 +1,6 @@
 """Event-log throughput: events/s written and read back, and the recording overhead as a ratio.
 
-    .venv/bin/python bench/log_throughput.py [--seconds 2000] [--repeats 5]
+    .venv/bin/python bench/log_throughput.py [--seconds 2000] [--repeats 5] [--json]
 
 One seeded babbling-like run (``recorders._samples.sample_run``: macro-action, micro-action,
 perception, pain reward, state, decision, joint states every other cycle) of ``--seconds``
@@ -13,6 +13,15 @@ so machine load hits all of them alike:
 * ``read back``: ``read_events`` of that file (typed events), and ``LogReader.raw`` (bytes only).
 
 The medians are printed side by side; the overhead ratio is (generate + write) / (generate only).
+
+The writer against the plain mcap writer, on the same events held in memory (generation left out):
+
+* ``LogWriter``: ``LogWriter.write`` of every event (encoding, checks, chunking by simulated time);
+* ``plain mcap``: ``mcap.writer.Writer`` with its defaults (1 MiB zstd chunks) adding the very same
+  payload bytes (encoded beforehand) on one channel per kind;
+
+``write_ratio_to_plain_mcap`` = plain mcap wall ÷ LogWriter wall (1.0 = as fast; target ≥ 0.8), and
+the same ratio with the encoding time (measured alone) taken out of the LogWriter's.
 Files go to a temporary folder, removed at the end.
 """
 
@@ -56,6 +65,38 @@ def _record(seconds: float, path: Path) -> int:
         return writer.count
 
 
+def _log_writer(events: list, path: Path) -> int:
+    with LogWriter(path, sample_header(seed=1)) as writer:
+        for event in events:
+            writer.write(event)
+        return writer.count
+
+
+def _encode_all(events: list) -> int:
+    for event in events:
+        encode(event)
+    return len(events)
+
+
+def _plain_mcap(payloads: list, path: Path) -> int:
+    from mcap.writer import Writer
+
+    from recorders.events import EVENT_TYPES
+    from recorders.schema import schema_bytes
+
+    with open(path, "wb") as f:
+        writer = Writer(f)
+        writer.start(profile="plain", library="bench")
+        channels = {}
+        for kind, cls in sorted(EVENT_TYPES.items()):
+            schema = writer.register_schema(kind, "jsonschema", schema_bytes(cls))
+            channels[kind] = writer.register_channel(cls.TOPIC, "json", schema)
+        for index, (kind, t_ns, data) in enumerate(payloads):
+            writer.add_message(channels[kind], log_time=t_ns, data=data, publish_time=t_ns, sequence=index)
+        writer.finish()
+    return len(payloads)
+
+
 def _timed(fn, *args) -> tuple[float, float, object]:
     """(wall seconds, CPU seconds of this process, result)."""
     wall, cpu = time.perf_counter(), time.process_time()
@@ -67,9 +108,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=2000.0, help="simulated seconds per run (default 2000)")
     parser.add_argument("--repeats", type=int, default=5, help="interleaved repetitions (default 5)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object as the last line")
     args = parser.parse_args()
 
-    names = ("generate", "encode", "record", "read", "raw")
+    names = ("generate", "encode", "record", "read", "raw", "logwriter", "encode_only", "plain_mcap")
+    events = list(sample_run(args.seconds, np.random.default_rng(1)))
+    payloads = [(e.KIND, e.t_ns, encode(e)) for e in events]
     wall: dict[str, list[float]] = {k: [] for k in names}
     cpu: dict[str, list[float]] = {k: [] for k in names}
     counts: dict[str, int] = {}
@@ -81,6 +125,9 @@ def main() -> None:
             "record": lambda: _record(args.seconds, path),
             "read": lambda: len(read_events(path)[0]),
             "raw": lambda: sum(1 for _ in open_log(path).raw()),
+            "logwriter": lambda: _log_writer(events, Path(tmp) / "lw.mcap"),
+            "encode_only": lambda: _encode_all(events),
+            "plain_mcap": lambda: _plain_mcap(payloads, Path(tmp) / "plain.mcap"),
         }
         for _ in range(args.repeats):
             for name in names:  # interleaved: every repeat runs each step once, in this order
@@ -88,6 +135,7 @@ def main() -> None:
                 wall[name].append(w)
                 cpu[name].append(c)
         size = path.stat().st_size
+        plain_size = (Path(tmp) / "plain.mcap").stat().st_size
 
     mw = {k: statistics.median(v) for k, v in wall.items()}
     mc = {k: statistics.median(v) for k, v in cpu.items()}
@@ -109,6 +157,23 @@ def main() -> None:
         f"recording overhead, (generate + write) / (generate only): "
         f"{mw['record'] / mw['generate']:.2f}x wall, {mc['record'] / mc['generate']:.2f}x CPU"
     )
+    ratio = mw["plain_mcap"] / mw["logwriter"]
+    ratio_codec_free = mw["plain_mcap"] / max(1e-9, mw["logwriter"] - mw["encode_only"])
+    print(f"same {len(events)} events in memory: LogWriter {mw['logwriter']:.3f} s ({size} B), encoding alone "
+          f"{mw['encode_only']:.3f} s, plain mcap writer {mw['plain_mcap']:.3f} s ({plain_size} B)")
+    print(f"write ratio to plain mcap: {ratio:.2f} (encoding taken out: {ratio_codec_free:.2f}); target >= 0.8")
+    if args.json:
+        import json
+
+        print(json.dumps({
+            "seconds": args.seconds, "events": len(events), "repeats": args.repeats,
+            "logwriter_s": round(mw["logwriter"], 4), "encode_s": round(mw["encode_only"], 4),
+            "plain_mcap_s": round(mw["plain_mcap"], 4), "log_bytes": size, "plain_mcap_bytes": plain_size,
+            "write_ratio_to_plain_mcap": round(ratio, 3),
+            "write_ratio_to_plain_mcap_without_encoding": round(ratio_codec_free, 3),
+            "write_events_per_s": round(counts["record"] / mw["record"]),
+            "read_typed_events_per_s": round(counts["read"] / mw["read"]),
+        }, sort_keys=True))
 
 
 if __name__ == "__main__":

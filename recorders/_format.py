@@ -14,10 +14,10 @@ from recorders.events import EVENT_TYPES, Event, RunStarted, from_dict
 
 PROFILE = "mhbp"
 """MCAP header profile of every mHBP log."""
-LIBRARY = "mhbp-recorder/1"
+LIBRARY = "mhbp-recorder/2"
 """MCAP header library string: fixed (the mcap default carries its own version) so bytes are stable."""
-CHUNK_SIZE = 512 * 1024
-"""Uncompressed bytes after which the mcap writer closes a chunk on its own."""
+CHUNK_SIZE = 1024 * 1024
+"""Uncompressed bytes after which the mcap writer closes a chunk (chunks close by size only)."""
 COMPRESSION = CompressionType.ZSTD
 COMPRESSION_NAME = "zstd"
 MESSAGE_ENCODING = "json"

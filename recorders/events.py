@@ -12,20 +12,29 @@ Conventions every producer and consumer relies on:
   one node of a run whatever its label, and a path can be written as a list of ids.
 * Lists are tuples (events are immutable); JSON turns them into arrays.
 * Floats must be finite; encoding refuses NaN and infinity.
+
+Bytes (schema version 2, :func:`encode`): ``{"v":<version>,`` then the fields in sorted key
+order as msgspec writes them (no spaces, dict keys sorted, shortest round-trip floats: ``2e-7``).
+Version-1 logs (Python's ``json``: ``"v"`` among the sorted keys, ``2e-07``) still decode.
 """
 
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
-from mhbp.errors import LogCorruptError, LogVersionError, did_you_mean
-from recorders._codec import build, plain
+import msgspec
 
-SCHEMA_VERSION = 1
-"""Version of the event schema as a whole; written into every run header."""
+from mhbp.errors import LogCorruptError, LogVersionError, did_you_mean
+from recorders import _codec
+from recorders._codec import plain
+
+SCHEMA_VERSION = 2
+"""Version of the event schema as a whole (and of its bytes); written into every run header.
+2: msgspec's canonical JSON (``"v"`` first, ``2e-7``); 1: Python's ``json`` (still read)."""
 
 
 @dataclass(frozen=True)
@@ -329,16 +338,30 @@ def to_dict(event: Event) -> dict[str, Any]:
 
 
 def encode(event: Event) -> bytes:
-    """Canonical JSON bytes: sorted keys, no spaces, within :func:`check_bounds` (finite floats …)."""
-    try:
-        payload = to_dict(event)
-    except ValueError as exc:
-        raise LogVersionError(f"{event.KIND} at t={event.t_ns} ns has a non-finite number: {exc}") from None
-    try:
-        check_bounds(payload, event.KIND)
-    except LogCorruptError as exc:
-        raise LogVersionError(f"{exc.message} (at t={event.t_ns} ns); refusing to write it") from None
-    return json.dumps(payload, sort_keys=True, separators=(",", ":"), allow_nan=False).encode()
+    """Canonical JSON bytes (see the module docstring), within :func:`check_bounds` (finite floats …)."""
+    cls = type(event)
+    body = _codec.encode_fields(event)
+    data = _PREFIX.get(cls.VERSION) or _prefix(cls.VERSION)
+    data += body[1:]
+    if _codec.suspect(data, MAX_STRING, MAX_DEPTH) or (b"null" in data and not math.isfinite(_codec.float_sum(event))):
+        try:
+            payload = to_dict(event)
+        except ValueError as exc:
+            raise LogVersionError(f"{event.KIND} at t={event.t_ns} ns has a non-finite number: {exc}") from None
+        try:
+            check_bounds(payload, event.KIND)
+        except LogCorruptError as exc:
+            raise LogVersionError(f"{exc.message} (at t={event.t_ns} ns); refusing to write it") from None
+    return data
+
+
+_PREFIX: dict[int, bytes] = {}
+"""Schema version → the bytes every payload of that version starts with."""
+
+
+def _prefix(version: int) -> bytes:
+    _PREFIX[version] = b'{"v":%d,' % version
+    return _PREFIX[version]
 
 
 def from_dict(kind: str, payload: dict[str, Any]) -> Event:
@@ -359,7 +382,10 @@ def from_dict(kind: str, payload: dict[str, Any]) -> Event:
             raise LogVersionError(f"no upcaster for {kind} version {version} → {version + 1}")
         data = step(data)
         version += 1
-    return build(cls, data, kind)
+    unknown = data.keys() - _codec.names_of(cls)
+    if unknown:
+        raise LogVersionError(f"{kind}: unknown field(s) {sorted(unknown)} for {cls.__name__}")
+    return _codec.convert(cls, data, kind)
 
 
 MAX_DEPTH = 16
@@ -440,7 +466,26 @@ _DECODER = json.JSONDecoder(parse_int=_parse_int, parse_constant=_parse_constant
 
 
 def decode(kind: str, data: bytes) -> Event:
-    """Parse one message's JSON bytes into a typed event (bounded: see :func:`check_bounds`)."""
+    """Parse one message's JSON bytes into a typed event (bounded: see :func:`check_bounds`).
+
+    The usual message (this version's prefix, nothing that could break a bound) is decoded by
+    msgspec straight into the event; anything else (an older version, a suspect payload, bytes
+    msgspec refuses) takes the checked path below, which names what is wrong."""
+    cls = event_type(kind)
+    prefix = _PREFIX.get(cls.VERSION) or _prefix(cls.VERSION)
+    if data.startswith(prefix) and not _codec.suspect(data, MAX_STRING, MAX_DEPTH):
+        try:
+            event = _codec.decode_as(cls, data)
+        except LogVersionError as exc:
+            raise LogVersionError(f"{kind} message: {exc.message}") from None
+        except (msgspec.DecodeError, RecursionError):
+            pass  # not JSON msgspec accepts: the checked path below says why
+        else:
+            return event
+    return _decode_checked(kind, data)
+
+
+def _decode_checked(kind: str, data: bytes) -> Event:
     try:
         payload = _DECODER.decode(data.decode())
     except _BigInt as exc:

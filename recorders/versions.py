@@ -10,8 +10,11 @@ from __future__ import annotations
 import platform
 from importlib import metadata
 
-PACKAGES: tuple[str, ...] = ("mhbp", "mujoco", "mcap", "zstandard", "numpy")
-"""Distributions whose version changes log bytes (physics, container, compressor, RNG)."""
+PACKAGES: tuple[str, ...] = ("mhbp", "mujoco", "mcap", "zstandard", "numpy", "msgspec")
+"""Distributions whose version changes log bytes (physics, container, compressor, RNG, JSON codec)."""
+ADDED_LATER: frozenset[str] = frozenset({"msgspec"})
+"""Packages that older logs do not record because their bytes did not depend on them (schema
+version 1 logs were encoded with Python's ``json``): absent from a log, they are no mismatch."""
 
 MISSING = "not installed"
 
@@ -36,6 +39,8 @@ def version_mismatches(recorded: dict[str, str]) -> list[str]:
     current = current_versions()
     lines = []
     for name in sorted(set(recorded) | set(current)):
+        if name not in recorded and name in ADDED_LATER:
+            continue
         then = recorded.get(name, "not recorded")
         now = current.get(name, "not known here")
         if then != now:

@@ -9,9 +9,10 @@ Layout of a log (all settings fixed in :mod:`recorders._format`):
 * messages with ``log_time = publish_time = t_ns`` and ``sequence`` = event index, the
   run header (index 0) first, in zstd-compressed chunks.
 
-A chunk is closed and handed to the OS as soon as the next event is ``flush_seconds`` of
-simulation time after the chunk's first event (or when it passes ``CHUNK_SIZE`` bytes),
-so a writer killed at any instant loses at most the last ``flush_seconds`` of events.
+Chunks are closed by size (``CHUNK_SIZE`` uncompressed bytes), so compression and indexing
+work on large chunks. Durability does not wait for that: as soon as the next event is
+``flush_seconds`` of simulation time after the first event not yet on disk, the writer syncs
+(below), so a writer killed at any instant loses at most the last ``flush_seconds`` of events.
 All of this depends only on the events, never on the wall clock: same events, same bytes.
 
 **The journal.** Between chunk closes, :meth:`LogWriter.sync` hands the open chunk's records to
@@ -31,6 +32,7 @@ import os
 import struct
 from pathlib import Path
 from types import TracebackType
+from typing import BinaryIO
 
 from mcap.data_stream import RecordBuilder
 from mcap.opcode import Opcode
@@ -102,8 +104,9 @@ class LogWriter:
             self.path.unlink(missing_ok=True)
             raise LogError(f"cannot create the journal {self._journal_path}: {exc.strerror or exc}") from None
         try:
+            self._stream = _Counted(self._file)
             self._mcap = Writer(
-                self._file,
+                self._stream,
                 chunk_size=chunk_size,
                 compression=fmt.COMPRESSION,
                 enable_data_crcs=True,
@@ -148,7 +151,7 @@ class LogWriter:
     def advance(self, t_ns: int) -> None:
         """Tell the writer simulation time has reached ``t_ns`` with no event: syncs stale events."""
         if self._unsynced_t is not None and t_ns - self._unsynced_t >= self._flush_ns:
-            self.flush()
+            self.sync()
 
     def flush(self) -> None:
         """Close the open chunk now and hand it to the OS (``file.flush()``, no fsync)."""
@@ -162,6 +165,7 @@ class LogWriter:
 
         Cheap (one unbuffered append of the open chunk's new records) and byte-neutral: the log
         is the same whether or not, and however often, this is called."""
+        self._unsynced_t = None
         if self._closed or not self._pending:
             self._durable = self._count
             return
@@ -233,20 +237,20 @@ class LogWriter:
                 f"{cls.KIND} event {self._count} encodes to {len(data)} bytes (limit {fmt.MAX_EVENT_BYTES})"
             )
         if self._unsynced_t is not None and t_ns - self._unsynced_t >= self._flush_ns:
-            self.flush()
+            self.sync()
         channel = self._channels.get(cls.KIND)
         if channel is None:
-            before = self._file.tell()
+            before = self._stream.pos
             channel = self._register(cls)
-            if self._file.tell() != before:  # registering closed a full chunk (the new records in it)
+            if self._stream.pos != before:  # registering closed a full chunk (the new records in it)
                 self._file.flush()
                 self._chunk_closed()
-        before = self._file.tell()
+        before = self._stream.pos
         index = self._count
         self._mcap.add_message(channel, log_time=t_ns, data=data, publish_time=t_ns, sequence=index)
         self._count += 1
         self._last_t = t_ns
-        if self._file.tell() != before:  # the mcap writer closed a full chunk, this event in it
+        if self._stream.pos != before:  # the mcap writer closed a full chunk, this event in it
             self._file.flush()
             self._chunk_closed()
             return index
@@ -282,3 +286,23 @@ class LogWriter:
             except OSError as exc:
                 raise LogError(f"cannot empty the journal {self._journal_path}: {exc.strerror or exc}") from None
             self._journal_dirty = False
+
+
+class _Counted:
+    """The log file as the mcap writer sees it: counts the bytes written, so that a chunk the
+    writer closed on its own shows as a change of :attr:`pos` (``tell()`` on the file costs a
+    system call per event)."""
+
+    def __init__(self, file: BinaryIO) -> None:
+        self._file = file
+        self.pos = 0
+
+    def write(self, data: bytes) -> int:
+        self.pos += len(data)
+        return self._file.write(data)
+
+    def tell(self) -> int:
+        return self.pos
+
+    def flush(self) -> None:
+        self._file.flush()

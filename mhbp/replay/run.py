@@ -184,7 +184,10 @@ def _check_header(header: RunStarted, config: Any, body: Any) -> Difference | No
     """Event 0 rebuilt from its own config, seed and body must equal the logged one; a run id
     of the derived form (``<experiment>-s<seed>-<hash>``) must also be the hash of that config
     (as logged: a header of an older form keeps the run id it was recorded with)."""
-    rebuilt = dataclasses.replace(make_header(config, header.seed, body), run_id=header.run_id)
+    # The bytes format (schema_version) and the versions were checked by preflight (a package a
+    # version-1 log predates, such as msgspec, is not recorded there): the rest must be equal.
+    rebuilt = dataclasses.replace(make_header(config, header.seed, body), run_id=header.run_id,
+                                  schema_version=header.schema_version, versions=dict(header.versions))
     # a header of an older form (see engine_tables.LEGACY) is compared in the present form
     logged = dataclasses.replace(header, config=upgrade_header_config(dict(header.config)))
     try:

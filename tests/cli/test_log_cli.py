@@ -41,7 +41,7 @@ def log(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list]:
     path = tmp_path_factory.mktemp("cli") / "run.mcap"
     header = sample_header(run_id="run-cli", seed=3)
     events = [header, *sample_run(4, np.random.default_rng(3)), *one_of_each(5_000_000_000)]
-    with LogWriter(path, header) as writer:
+    with LogWriter(path, header, chunk_size=4096) as writer:  # small chunks: a cut keeps several
         for event in events[1:-1]:
             writer.write(event)
         writer.close(events[-1])

@@ -26,11 +26,13 @@ CHUNK_CRC_OFFSET = 1 + 8 + 8 + 8 + 8
 """Bytes from a chunk record's opcode to its ``uncompressed_crc`` field (opcode, length, start, end, size)."""
 
 
-def write_log(path: Path, header: RunStarted, events: Iterable[Event], *, flush_seconds: float = 0.5) -> Path:
-    """A complete log of ``header`` then ``events`` (a trailing ``RunEnded`` closes it)."""
+def write_log(path: Path, header: RunStarted, events: Iterable[Event], *, flush_seconds: float = 0.5,
+              chunk_size: int = 4096) -> Path:
+    """A complete log of ``header`` then ``events`` (a trailing ``RunEnded`` closes it), in small
+    chunks (the writer's default 1 MiB would hold a short run in one) so damage has several to hit."""
     events = list(events)
     ended = events.pop() if events and isinstance(events[-1], RunEnded) else None
-    with LogWriter(path, header, flush_seconds=flush_seconds) as writer:
+    with LogWriter(path, header, flush_seconds=flush_seconds, chunk_size=chunk_size) as writer:
         for event in events:
             writer.write(event)
         writer.close(ended)
@@ -54,8 +56,15 @@ def chunk_offsets(path: Path) -> list[int]:
 
 
 def truncated(good: Path, out: Path) -> Path:
-    """``good`` cut in the middle of its last chunk, as a killed recorder leaves it (no footer)."""
+    """``good`` cut in the middle of its last chunk, as a killed recorder leaves it (no footer).
+    A log of fewer than three chunks (a real recording is one) is first rewritten in small chunks."""
     chunks = chunk_offsets(good)
+    if len(chunks) < 3:
+        from recorders.reader import read_events
+
+        events, _ = read_events(good)
+        good = write_log(out.with_name(out.stem + ".chunked.mcap"), events[0], events[1:])
+        chunks = chunk_offsets(good)
     assert len(chunks) >= 3, "the good log needs several chunks to be cut inside one"
     out.write_bytes(good.read_bytes()[: chunks[-1] + 20])
     return out

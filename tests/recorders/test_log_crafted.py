@@ -32,6 +32,7 @@ CASES = {
     "long-name": (b"7", b'"' + b"x" * 10_000_000 + b'"', b"0.5", "a string of 10000000 characters"),
     "infinity": (b"7", b'"RArmEly"', b"Infinity", "non-finite number Infinity"),
     "nan": (b"7", b'"RArmEly"', b"NaN", "non-finite number NaN"),
+    "overflow": (b"7", b'"RArmEly"', b"1e999", "non-finite number inf"),
 }
 
 

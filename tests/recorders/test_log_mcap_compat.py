@@ -36,7 +36,7 @@ def test_plain_mcap_reader_sees_header_metadata_and_every_message(log: tuple[Pat
     with path.open("rb") as f:
         reader = make_reader(f)
         header = reader.get_header()
-        assert (header.profile, header.library) == ("mhbp", "mhbp-recorder/1")
+        assert (header.profile, header.library) == ("mhbp", "mhbp-recorder/2")
         metadata = {m.name: m.metadata for m in reader.iter_metadata()}
         copy = metadata["mhbp.run_header"]
         assert copy["run_id"] == events[0].run_id and json.loads(copy["seed"]) == events[0].seed

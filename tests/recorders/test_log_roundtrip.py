@@ -56,19 +56,23 @@ def test_same_events_give_byte_identical_files(tmp_path: Path) -> None:
     assert a.read_bytes() != c.read_bytes()  # the comparison above is not vacuous
 
 
-def test_chunks_never_span_more_than_flush_seconds_of_simulation(tmp_path: Path) -> None:
-    counts = {}
+def test_chunks_close_by_size_whatever_the_flush_period(tmp_path: Path) -> None:
+    """Chunking depends on bytes only; ``flush_seconds`` is the journal's sync period (see the crash tests)."""
+    chunks = {}
     for flush in (0.5, 2.0):
         path = tmp_path / f"f{flush}.mcap"
         events = _write(path, 20, seed=1, flush_seconds=flush)
         with path.open("rb") as f:
             summary = make_reader(f).get_summary()
-        chunks = summary.chunk_indexes
-        assert all(c.message_end_time - c.message_start_time < flush * 1e9 for c in chunks)
-        counts[flush] = len(chunks)
+        chunks[flush] = [(c.message_start_time, c.message_end_time, c.uncompressed_size) for c in summary.chunk_indexes]
         assert read_events(path)[0] == events
-    # 20 s of events: at least one chunk per flush period, and more chunks for the shorter period
-    assert counts[0.5] >= 20 / 0.5 and counts[2.0] >= 20 / 2.0 and counts[0.5] > counts[2.0]
+    assert chunks[0.5] == chunks[2.0]
+    small = tmp_path / "small.mcap"
+    events = _write(small, 20, seed=1, chunk_size=4096)
+    with small.open("rb") as f:
+        sizes = [c.uncompressed_size for c in make_reader(f).get_summary().chunk_indexes]
+    assert len(sizes) > 10 and all(size <= 4096 + 4096 for size in sizes[:-1])  # one event past the limit at most
+    assert read_events(small)[0] == events
 
 
 def test_log_order_is_time_then_index(tmp_path: Path) -> None:

@@ -65,7 +65,7 @@ def test_an_unknown_kind_is_refused_with_a_suggestion(tmp_path: Path) -> None:
 
 def test_current_versions_name_everything_that_changes_bytes() -> None:
     versions = current_versions()
-    assert set(versions) == {"python", "mhbp", "mujoco", "mcap", "zstandard", "numpy", "libzstd"}
+    assert set(versions) == {"python", "mhbp", "mujoco", "mcap", "zstandard", "numpy", "msgspec", "libzstd"}
     assert versions["mcap"] == "1.6.0" and versions["zstandard"] == "0.25.0"  # the pins in constraints.txt
     assert list(versions) == sorted(versions)
     assert version_mismatches(versions) == []

@@ -16,6 +16,7 @@ from mhbp.run.tutor import send_reward
 from projections.fingerprint import graph_drop, graph_stats
 from recorders.events import DecisionMade, FeedbackGiven, InputRejected, JointStates, PerceptionRecorded, RunEnded
 from recorders.reader import open_log, read_events
+from recorders.writer import LogWriter
 from tests.factories.replay_logs import rewrite
 from tests.harness import run
 
@@ -112,7 +113,13 @@ def test_altered_config_diverges_at_the_header(short_log, tmp_path, neo4j_driver
 
 
 def test_truncated_log_replays_up_to_its_last_event(short_log, tmp_path, neo4j_driver, neo4j_settings) -> None:
-    data = short_log.read_bytes()
+    events = read_events(short_log)[0]
+    small = tmp_path / "small.mcap"  # the same log in small chunks, so half the file keeps several
+    with LogWriter(small, events[0], chunk_size=4096) as writer:
+        for event in events[1:-1]:
+            writer.write(event)
+        writer.close(events[-1])
+    data = small.read_bytes()
     cut = tmp_path / "cut.mcap"
     cut.write_bytes(data[: len(data) // 2])
     status = open_log(cut).status()
