@@ -5,7 +5,7 @@ Neo4j named by ``NEO4J_*`` (or the local one), in each variant:
 
 * ``defaults``: what ``mhbp record`` does by default (all engines, ``--graph live``);
 * ``graph none``: ``--graph none`` (no live graph; refused while the Decision Engine reads Neo4j);
-* ``memory neo4j``: ``--memory neo4j`` (when this mHBP has the option).
+* ``memory neo4j``: ``[decision] memory = "neo4j"`` (when this mHBP's config has the setting).
 
 Every ``mujoco.mj_step`` call of the ``defaults`` run is noted (its ``data.ctrl`` and step count,
 a copy of a few dozen floats per call); afterwards the same controls are replayed with bare
@@ -20,7 +20,7 @@ graph, this process's CPU time, events and decision cycles.
 from __future__ import annotations
 
 import argparse
-import inspect
+import dataclasses
 import json
 import tempfile
 import time
@@ -89,10 +89,12 @@ def main() -> None:
     from mhbp.run.record import record, resolve_config
     from projections.fingerprint import graph_drop
 
-    has_memory = "memory" in inspect.signature(record).parameters
+    from mhbp.config.model import RunConfig
+
+    has_memory = hasattr(RunConfig().decision, "memory")
     variants: list[tuple[str, dict[str, Any]]] = [("defaults", {}), ("graph none", {"graph": "none"})]
     if has_memory:
-        variants.append(("memory neo4j", {"memory": "neo4j"}))
+        variants.append(("memory neo4j", {"decision_memory": "neo4j"}))
     settings = resolve_settings()
     driver = open_driver(settings)
     out: dict[str, Any] = {"sim_seconds": args.sim_seconds, "seed": args.seed, "experiments": {}}
@@ -113,7 +115,11 @@ def main() -> None:
                             with log:
                                 result = record(config, args.seed, out=path, driver=driver, database=settings.database)
                         else:
-                            result = record(config, args.seed, out=path, driver=driver, database=settings.database, **extra)
+                            run_config = config
+                            if "decision_memory" in extra:
+                                run_config = dataclasses.replace(
+                                    config, decision=dataclasses.replace(config.decision, memory=extra.pop("decision_memory")))
+                            result = record(run_config, args.seed, out=path, driver=driver, database=settings.database, **extra)
                     except MhbpError as exc:
                         rows[label] = {"refused": exc.message}
                         print(f"{name:<15}{label:<14} refused: {exc.message}")
@@ -142,7 +148,7 @@ def main() -> None:
     out["ratio_to_bare_physics_graph_none"] = first.get("graph none", {}).get("ratio_to_bare_physics")
     out["ratio_to_bare_physics_memory_neo4j"] = first.get("memory neo4j", {}).get("ratio_to_bare_physics") if has_memory else None
     if not has_memory:
-        out["memory_neo4j"] = "this mHBP has no --memory option yet"
+        out["memory_neo4j"] = "this mHBP's config has no [decision] memory setting yet"
     if args.json:
         print(json.dumps(out, sort_keys=True))
 

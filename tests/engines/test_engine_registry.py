@@ -14,7 +14,6 @@ from mhbp.config.experiments import config_from_dict, load_config
 from mhbp.engines.curiosity import CuriosityConfig, CuriosityEngine
 from mhbp.engines.registry import ENGINES, GROUP
 from mhbp.errors import ConfigError, RegistryError
-from mhbp.paths import LOGS_DIR
 from mhbp.replay.run import replay
 from mhbp.replay.shipped import SHIPPED
 from mhbp.run.header import derived_run_id
@@ -127,11 +126,16 @@ def test_an_old_header_is_read_into_the_new_form() -> None:
     assert upgrade_header_config(new) is new, "a header of the present form is left as it is"
 
 
+V1_LOGS = Path(__file__).resolve().parents[1] / "recorders" / "data" / "v1"
+"""The shipped logs as they were before the msgspec codec re-shipped them (schema version 1)."""
+
+
 @pytest.mark.parametrize("name", list(SHIPPED))
 def test_shipped_headers_keep_their_bytes_and_run_ids(name: str) -> None:
-    """The shipped logs were recorded with ``engines.curiosity_reward``; they are not re-recorded:
-    their header reads into the present form and their run id stays the hash of the logged config."""
-    path = LOGS_DIR / f"{name}.mcap"
+    """The shipped logs of schema version 1 (kept as fixtures) were recorded with
+    ``engines.curiosity_reward``: their header reads into the present form and their run id stays
+    the hash of the logged config."""
+    path = V1_LOGS / f"{name}.mcap"
     header = open_log(path).header
     assert "curiosity_reward" in header.config["engines"]
     upgraded = upgrade_header_config(dict(header.config))
