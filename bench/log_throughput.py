@@ -161,7 +161,8 @@ def main() -> None:
     ratio_codec_free = mw["plain_mcap"] / max(1e-9, mw["logwriter"] - mw["encode_only"])
     print(f"same {len(events)} events in memory: LogWriter {mw['logwriter']:.3f} s ({size} B), encoding alone "
           f"{mw['encode_only']:.3f} s, plain mcap writer {mw['plain_mcap']:.3f} s ({plain_size} B)")
-    print(f"write ratio to plain mcap: {ratio:.2f} (encoding taken out: {ratio_codec_free:.2f}); target >= 0.8")
+    ratio_cpu = mc["plain_mcap"] / mc["logwriter"]
+    print(f"write ratio to plain mcap: {ratio:.2f} wall, {ratio_cpu:.2f} CPU (encoding taken out: {ratio_codec_free:.2f} wall); target >= 0.8")
     if args.json:
         import json
 
@@ -171,6 +172,7 @@ def main() -> None:
             "plain_mcap_s": round(mw["plain_mcap"], 4), "log_bytes": size, "plain_mcap_bytes": plain_size,
             "write_ratio_to_plain_mcap": round(ratio, 3),
             "write_ratio_to_plain_mcap_without_encoding": round(ratio_codec_free, 3),
+            "write_ratio_to_plain_mcap_cpu": round(ratio_cpu, 3),
             "write_events_per_s": round(counts["record"] / mw["record"]),
             "read_typed_events_per_s": round(counts["read"] / mw["read"]),
         }, sort_keys=True))

@@ -213,10 +213,13 @@ def test_graph_after_projects_the_finished_log_and_none_leaves_no_graph(tmp_path
 def test_graph_modes_are_checked_before_anything_runs(tmp_path) -> None:
     from mhbp.errors import ConfigError
 
+    import dataclasses as dc
+
     config = resolve_config("baseline", sim_seconds=2)
     with pytest.raises(ConfigError, match=r"not a graph mode \(did you mean 'live'\?\)"):
         record(config, 0, out=tmp_path / "x.mcap", graph="lve")
-    if getattr(config.decision, "memory", "neo4j") == "neo4j":
+    neo4j_memory = dc.replace(config, decision=dc.replace(config.decision, memory="neo4j"))
+    for mode in ("none", "after"):  # the neo4j memory reads the graph every cycle: it needs it live
         with pytest.raises(ConfigError, match="reads it every cycle"):
-            record(config, 0, out=tmp_path / "x.mcap", graph="none")
+            record(neo4j_memory, 0, out=tmp_path / "x.mcap", graph=mode)
     assert not list(tmp_path.iterdir())
