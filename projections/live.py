@@ -3,9 +3,10 @@
 The graph follows the log, never leads it: an event is handed to the graph only once the log
 writer has handed it to the OS (:attr:`recorders.writer.LogWriter.durable`: in a closed chunk or
 in the journal), so a recorder killed at any instant leaves a graph that holds a prefix of what
-the log holds. A background thread applies the events in batches (one
-:meth:`~projections.graph.GraphProjector.flush`, one statement, per batch) from a bounded queue:
-the recording only waits when the graph falls ``queue_batches`` batches behind.
+the log holds. A background thread applies the events in batches from a bounded queue, one
+:meth:`~projections.graph.GraphProjector.flush` (one statement) for whatever is queued when it
+looks, so a backlog becomes one larger transaction rather than many; the recording only waits
+when ``queue_batches`` batches are already waiting.
 
 :meth:`LiveGraph.sync` is for a reader that needs the graph to hold every event written so far
 (the Decision Engine's ``neo4j`` memory): it syncs the log (a byte-neutral journal append), hands
@@ -27,8 +28,9 @@ from recorders.events import Event
 
 from mhbp.errors import GraphError, MhbpError
 
-DEFAULT_QUEUE_BATCHES = 8
-"""Batches waiting for the thread before the recording waits for it (backpressure)."""
+DEFAULT_QUEUE_BATCHES = 256
+"""Batches (one per log sync: about a simulated second of events) waiting for the thread before
+the recording waits for it (backpressure that bounds the memory a slow server can cost)."""
 
 
 class DurableLog(Protocol):
@@ -157,14 +159,21 @@ class LiveGraph:
 
     def _work(self) -> None:
         while True:
-            batch = self._queue.get()
+            items = [self._queue.get()]
+            while items[-1] is not None:  # coalesce a backlog into one flush (one transaction)
+                try:
+                    items.append(self._queue.get_nowait())
+                except queue.Empty:
+                    break
             try:
-                if batch is None:
-                    return
-                if self._error is None:
+                batch = [pair for item in items if item is not None for pair in item]
+                if batch and self._error is None:
                     self._apply(batch)
             finally:
-                self._queue.task_done()
+                for _ in items:
+                    self._queue.task_done()
+            if items[-1] is None:
+                return
 
     def _apply(self, batch: list[tuple[int, Event]]) -> None:
         try:
