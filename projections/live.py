@@ -13,8 +13,9 @@ when ``queue_batches`` batches are already waiting.
 over every pending event and waits until the thread has applied them.
 
 A failure of the thread (Neo4j gone, a refused write) is never dropped: the first error is kept,
-later events are no longer sent, and :meth:`sync` and :meth:`close` raise it as a
-:class:`~mhbp.errors.GraphError` naming the last event the graph holds. The log is unaffected.
+nothing more is sent, and the next :meth:`process_event`, :meth:`sync` or :meth:`close` raises it
+as one :class:`~mhbp.errors.GraphError` line, so the recorder stops at once with the log it has
+(which the graph never got ahead of).
 """
 
 from __future__ import annotations
@@ -79,6 +80,8 @@ class LiveGraph:
         """Take one event (already written to the log); it is applied once the log has it on disk."""
         if self._closed:
             raise GraphError(f"the live graph is closed; cannot take event {index} ({event.KIND})")
+        if self._error is not None:
+            self.raise_failure()
         self._pending.append((index, event))
         log = self.log
         if log is not None and log.durable > self._pending[0][0]:

@@ -11,9 +11,10 @@ Ctrl-C/SIGTERM handling and ``--realtime`` pacing.
 The graph (``graph=``, ``mhbp record --graph``): ``live`` (default) projects the events in a
 background thread as soon as the log has them on disk (:class:`projections.live.LiveGraph`: the
 graph follows the log, never leads it); ``after`` projects the finished log once the run ends;
-``none`` leaves it to ``mhbp project``. A live graph that fails does not stop the recording (unless
-an engine needs it): the log is finished and renamed, then the failure is raised (one line; ``mhbp
-project LOG`` rebuilds the graph from the log).
+``none`` leaves it to ``mhbp project``. A live graph that fails (Neo4j gone) stops the recording at
+the next event with one line naming the kept log, which holds every event and which the graph never
+got ahead of (``mhbp project LOG`` completes the graph from it); one that fails while the run is
+closed is reported after the log is finished and renamed.
 
 The log is written to ``LOG.partial`` and renamed to ``LOG`` only when the run ended cleanly
 (completed, or interrupted with Ctrl-C or SIGTERM); a crash leaves the readable ``.partial`` and never

@@ -69,8 +69,8 @@ def test_a_failure_is_raised_at_sync_and_close_and_later_events_are_not_sent() -
     with pytest.raises(GraphError, match="the live graph stopped at event 0: Neo4j refused the write") as caught:
         live.sync()
     assert "mhbp project LOG" in caught.value.hint
-    for _ in range(3):
-        live.process_event(log.write(), _event(log.count))  # the recording goes on; the graph does not
+    with pytest.raises(GraphError, match="stopped at event 0"):
+        live.process_event(log.write(), _event(log.count))  # the next event says so too: the recorder stops
     with pytest.raises(GraphError):
         live.close()
     assert projector.applied == []
