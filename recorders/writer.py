@@ -169,11 +169,8 @@ class LogWriter:
         if self._closed or not self._pending:
             self._durable = self._count
             return
-        try:
-            self._journal.write(self._pending)
-            self._journal.flush()
-        except OSError as exc:
-            raise LogError(f"cannot write the journal {self._journal_path}: {exc.strerror or exc}") from None
+        self._journal.write(self._pending)  # an OSError (a full disk) is the recorder's to report
+        self._journal.flush()
         self._pending.clear()
         self._journal_dirty = True
         self._durable = self._count
@@ -182,6 +179,7 @@ class LogWriter:
         """Append ``ended`` if given, write the index and footer, fsync and close. Idempotent."""
         if self._closed:
             return
+        finished = False
         try:
             if ended is not None:
                 if not isinstance(ended, RunEnded):
@@ -191,11 +189,14 @@ class LogWriter:
             self._file.flush()
             os.fsync(self._file.fileno())
             self._durable = self._count
+            finished = True
         finally:
             self._closed = True
             self._file.close()
-            self._journal.close()
-            self._journal_path.unlink(missing_ok=True)
+            with contextlib.suppress(OSError):  # its buffered bytes may not fit on a full disk
+                self._journal.close()
+            if finished:  # the log is complete: the journal has nothing it lacks
+                self._journal_path.unlink(missing_ok=True)
 
     def abandon(self) -> None:
         """Close the file without finishing it (after a write failed, e.g. a full disk): what reached
@@ -280,11 +281,8 @@ class LogWriter:
         self._pending.clear()
         self._durable = self._count
         if self._journal_dirty:
-            try:
-                self._journal.seek(0)
-                self._journal.truncate()
-            except OSError as exc:
-                raise LogError(f"cannot empty the journal {self._journal_path}: {exc.strerror or exc}") from None
+            self._journal.seek(0)
+            self._journal.truncate()
             self._journal_dirty = False
 
 
