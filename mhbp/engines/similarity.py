@@ -19,6 +19,7 @@ Similarity, as this project defines it from the thesis's description:
 
 from __future__ import annotations
 
+import bisect
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -113,6 +114,26 @@ def rank_clusters(found: Iterable[Cluster], min_names: int) -> list[Cluster]:
     """Clusters with at least ``min_names`` distinct names, best first (a total order)."""
     kept = [c for c in found if len(c.names) >= min_names]
     return sorted(kept, key=lambda c: (-c.size, -len(c.names), -c.last.t_ns, -c.last.id))
+
+
+def ranked_points(ids: Sequence[int], names: Sequence[str], times: Sequence[int], window_ns: int,
+                  min_names: int) -> list[tuple[int, int]]:
+    """``(t_ns, id)`` of the newest reading of every ranked cluster, best first: the same as
+    ``[(c.last.t_ns, c.last.id) for c in rank_clusters(clusters(readings, window_ns), min_names)]``
+    on the parallel lists of ``decision_similar_readings`` (newest first), without an object per
+    reading (a cycle may cluster thousands)."""
+    ts, rids, rnames = list(times)[::-1], list(ids)[::-1], list(names)[::-1]  # oldest first
+    found = []
+    i, n = 0, len(ts)
+    while i < n:
+        j = bisect.bisect_right(ts, ts[i] + window_ns, i)  # the window from the cluster's first reading
+        size = j - i
+        distinct = 1 if size == 1 else len(set(rnames[i:j]))
+        if distinct >= min_names:
+            found.append((-size, -distinct, -ts[j - 1], -rids[j - 1]))
+        i = j
+    found.sort()
+    return [(-f[2], -f[3]) for f in found]
 
 
 def pick_states(states: Iterable[int | None], exclude: int, limit: int) -> list[int]:

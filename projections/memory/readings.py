@@ -138,16 +138,8 @@ class ReadingIndex:
             near = times >= cut
             times, ids, which = times[near], ids[near], which[near]
         order = np.lexsort((-ids, -times))
-        out_ids: list[int] = []
-        out_names: list[str] = []
-        out_times: list[int] = []
-        for k in order.tolist():
-            rid = int(ids[k])
-            if rid in excluded:
-                continue
-            out_ids.append(rid)
-            out_names.append(name_of[int(which[k])])
-            out_times.append(int(times[k]))
-            if len(out_ids) >= limit:
-                break
-        return {"ids": out_ids, "names": out_names, "times": out_times}
+        if excluded:
+            order = order[~np.isin(ids[order], np.fromiter(excluded, np.int64, len(excluded)))]
+        order = order[:limit]
+        labels = np.array(name_of, dtype=object)
+        return {"ids": ids[order].tolist(), "names": labels[which[order]].tolist(), "times": times[order].tolist()}

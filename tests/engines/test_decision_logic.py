@@ -71,3 +71,18 @@ def test_parse_calls_refuses_malformed_json():
         parse_calls("[{]", 3)
     with pytest.raises(GraphError, match="no 'function'"):
         parse_calls('[{"params": {}}]', 3)
+
+
+def test_ranked_points_equal_the_cluster_ranking_on_random_readings():
+    import numpy as np
+
+    rng = np.random.default_rng(11)
+    for _ in range(300):
+        n = int(rng.integers(0, 60))
+        times = sorted(int(t) for t in rng.integers(0, 20, size=n))
+        rows = sorted(((t, k + 1, str(rng.choice(list("abc")))) for k, t in enumerate(times)), reverse=True)
+        ids, names, ts = [r[1] for r in rows], [r[2] for r in rows], [r[0] for r in rows]
+        window, min_names = int(rng.integers(0, 5)), int(rng.integers(0, 4))
+        readings = [_similarity.Reading(i, nm, t) for i, nm, t in zip(ids, names, ts)]
+        want = [(c.last.t_ns, c.last.id) for c in _similarity.rank_clusters(_similarity.clusters(readings, window), min_names)]
+        assert _similarity.ranked_points(ids, names, ts, window, min_names) == want

@@ -3,6 +3,7 @@ the Neo4j backend does the same in one statement, ``cypher/decision_cycle.cypher
 
 from __future__ import annotations
 
+from itertools import chain
 from typing import Any
 
 from mhbp.engines import similarity as _similarity
@@ -29,17 +30,14 @@ def similar_states(memory: Any, req: DecisionRequest) -> list[int]:
     if not req.current:
         return []
     found_rows = memory.similar_readings(req.current, req.threshold, req.exclude, req.limit)
-    readings = [
-        _similarity.Reading(int(i), str(n), int(t))
-        for i, n, t in zip(found_rows["ids"], found_rows["names"], found_rows["times"], strict=True)
-    ]
-    ranked = _similarity.rank_clusters(_similarity.clusters(readings, req.window_ns), req.min_names)
+    ranked = _similarity.ranked_points(found_rows["ids"], found_rows["names"], found_rows["times"], req.window_ns,
+                                       req.min_names)
     found: dict[int, int] = {}
     picked: list[int] = []
     chunk = max(2 * req.max_similar, 16)
     for start in range(0, len(ranked), chunk):
         part = ranked[start:start + chunk]
-        points = [{"key": start + i, "t_ns": c.last.t_ns, "id": c.last.id} for i, c in enumerate(part)]
+        points = [{"key": start + i, "t_ns": t, "id": rid} for i, (t, rid) in enumerate(part)]
         found.update({int(r["key"]): int(r["id"]) for r in memory.states_after(points)})
         seen = start + len(part)
         picked = _similarity.pick_states([found.get(i) for i in range(seen)], req.state_id, req.max_similar)
@@ -50,15 +48,10 @@ def similar_states(memory: Any, req: DecisionRequest) -> list[int]:
 
 def path_ids(rows: list[dict[str, Any]]) -> tuple[list[int], list[int]]:
     """Ids of the States (after each start, and each next State) and of the Actions the path rows name, ascending."""
-    states: set[int] = set()
-    actions: set[int] = set()
-    for r in rows:
-        states.update(int(n) for n in r["node_ids"][1:])
-        if r["next_state"] is not None:
-            states.add(int(r["next_state"]))
-        for listed in r["action_lists"]:
-            actions.update(int(a) for a in listed)
-        actions.update(int(a) for a in r["next_actions"])
-        if r["end_action"] is not None:
-            actions.add(int(r["end_action"]))
+    flat = chain.from_iterable
+    states = set(flat(r["node_ids"][1:] for r in rows))
+    states.update(r["next_state"] for r in rows if r["next_state"] is not None)
+    actions = set(flat(flat(r["action_lists"]) for r in rows))
+    actions.update(flat(r["next_actions"] for r in rows))
+    actions.update(r["end_action"] for r in rows if r["end_action"] is not None)
     return sorted(states), sorted(actions)
