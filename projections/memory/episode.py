@@ -197,16 +197,19 @@ class MemoryProjector:
         found.sort(key=lambda f: (-f[0], f[1], f[2], f[3]))
         rows = []
         lists: dict[int, list[list[int]]] = {}
+        after: dict[Key, dict[str, Any]] = {}  # paths from several starts often end at the same Reward
         for value, rank, steps, node_ids, seg in found[:max_paths]:
             st, at, ids = segments[seg]
             if seg not in lists:
                 lists[seg] = [states[n].action_ids if n in states else [] for n in ids[1:]]
             end_key = chain[at + steps]
+            if end_key not in after:
+                after[end_key] = self._next_state(end_key)
             rows.append({
                 "start": int(st["id"]), "rank": rank, "steps": steps, "value": value,
                 "rewards": [rewards[n].value for n in node_ids[1:] if n in rewards],
                 "node_ids": node_ids, "action_lists": lists[seg][:steps], "end_t": end_key[0],
-                "end_action": rewards[end_key[1]].action_id, **self._next_state(end_key),
+                "end_action": rewards[end_key[1]].action_id, **after[end_key],
             })
         return rows
 
