@@ -27,10 +27,11 @@ from typing import Any
 import neo4j
 
 from mhbp import cypher
+from mhbp.paths import REPO_ROOT
 from mhbp.graphdb.connect import open_driver, resolve_settings
-from projections import _rows
+from projections.rows import action_row, perception_row, reward_row, state_row
 from tests.factories import synthetic as _synthetic
-from projections._chain import plan_chain
+from projections.chain import plan_chain
 from projections.fingerprint import graph_drop, graph_stats
 from projections.graph import GraphProjector
 from recorders.events import FeedbackGiven, MacroActionCreated, PerceptionRecorded, RunStarted, StateCreated
@@ -61,16 +62,16 @@ class PerEventWriter:
             self._tx("project_run", experiment=e.experiment, seed=e.seed, body_name=e.body_name,
                      body_sha256=e.body_sha256, config=canonical_json(e.config), parameters=parameters(e.config))
         elif isinstance(e, MacroActionCreated):
-            row = _rows.action_row(e)
+            row = action_row(e)
             self._tx("project_actions", rows=[row])
             self._link_generic(row)
         elif isinstance(e, PerceptionRecorded):
-            row = _rows.perception_row(e)
+            row = perception_row(e)
             self._tx("project_perceptions", rows=[row])
             if row["action_id"] is not None:
                 self._tx("project_created_from_perceptions", ids=[row["id"]])
         elif isinstance(e, (StateCreated, FeedbackGiven)):
-            row = _rows.state_row(e) if isinstance(e, StateCreated) else _rows.reward_row(e)
+            row = state_row(e) if isinstance(e, StateCreated) else reward_row(e)
             self._tx("project_states" if isinstance(e, StateCreated) else "project_rewards", rows=[row])
             plan = plan_chain(self.chain, [(row["t_ns"], row["id"])])
             for pair in plan.pairs:
@@ -168,8 +169,10 @@ def main() -> None:
     print("| log events | Python heap peak while projecting (tracemalloc, MB) | RSS after imports (MB) | peak RSS (MB) |")
     print("|---:|---:|---:|---:|")
     for size in args.sizes:
-        out = subprocess.run([sys.executable, __file__, "--memory-child", str(size), "--batch-size", str(args.batch_size)],
-                             capture_output=True, text=True, check=True)
+        # as a module from the repository root, like the parent: it imports tests.factories
+        out = subprocess.run([sys.executable, "-m", "bench.projection", "--memory-child", str(size),
+                              "--batch-size", str(args.batch_size)],
+                             capture_output=True, text=True, check=True, cwd=REPO_ROOT)
         m = json.loads(out.stdout.strip().splitlines()[-1])
         print(f"| {m['events']:,} | {m['traced_peak_mb']:.1f} | {m['rss_before_mb']:.1f} | {m['rss_peak_mb']:.1f} |")
 

@@ -8,6 +8,8 @@ line on stderr and a non-zero exit code; anything else is a bug.
 
 from __future__ import annotations
 
+import difflib
+
 
 class MhbpError(Exception):
     """Base class: a problem the user can fix. ``exit_code`` is the CLI's exit status."""
@@ -80,7 +82,5 @@ class ReplayMismatchError(MhbpError):
 
 def did_you_mean(name: str, known: list[str] | tuple[str, ...] | set[str]) -> str:
     """Return ``" (did you mean 'x'?)"`` for the closest known name, or ``""``."""
-    import difflib
-
     close = difflib.get_close_matches(name, sorted(known), n=1, cutoff=0.5)
     return f" (did you mean '{close[0]}'?)" if close else ""

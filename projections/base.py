@@ -22,7 +22,7 @@ from recorders.events import (
     StateCreated,
 )
 
-from mhbp.errors import LogError, LogVersionError
+from mhbp.errors import ConfigError, LogError, LogVersionError
 from mhbp.ids import KEY_MAX, run_id_problem
 
 
@@ -74,6 +74,22 @@ PARAMETER_PATHS: dict[str, tuple[str, str]] = {
 }
 """Thesis table 11 parameter name → (config section, field)."""
 
+SEQUENCE_RELS = ("SEQUENCE", "SpecificSEQUENCE")
+"""The relationship types ``graph.sequence_rel`` may name: the two chains the graph projector writes."""
+
+HEADER_DEFAULTS: dict[tuple[str, str], Any] = {
+    ("graph", "sequence_rel"): "SEQUENCE",
+    ("graph", "created_rel"): False,
+    ("graph", "generic_sequence"): False,
+    ("babbling", "decrease_rate"): 0.0,
+    ("perception", "focus"): [],
+    ("brainstorm", "pausing"): 0.0,
+    ("brainstorm", "max_size"): 8,
+    ("decision", "state_perceptions"): 100,
+}
+"""What a run header without one of these config keys means: the run config's defaults (the
+projections do not import the config; ``tests/projections/test_projection_logic.py`` holds them equal)."""
+
 
 def canonical_json(value: Any) -> str:
     """Sorted keys, no spaces, floats via ``repr``, NaN refused: the same value gives the same text."""
@@ -97,20 +113,22 @@ def check_header(header: RunStarted, where: str) -> None:
         raise LogError(f"{where}: run id {header.run_id!r} is not usable as a key: {problem}")
 
 
-def graph_options(config: dict[str, Any], where: str) -> tuple[str, bool, bool]:
-    """``(sequence_rel, created_rel, generic_sequence)`` from a header's config dict, validated."""
-    from mhbp.config.model import GraphSection
-    from mhbp.errors import ConfigError
-
-    section = config.get("graph", {}) or {}
-    default = GraphSection()
-    rel = section.get("sequence_rel", default.sequence_rel)
-    if rel not in ("SEQUENCE", "SpecificSEQUENCE"):
+def check_sequence_rel(rel: Any, where: str) -> str:
+    """``graph.sequence_rel`` if it names one of :data:`SEQUENCE_RELS`, else a :class:`ConfigError`
+    (the one check of that setting: the projector and the Decision Engine both call it)."""
+    if rel not in SEQUENCE_RELS:
         raise ConfigError(
             f"{where}: graph.sequence_rel is {rel!r}; it must be 'SEQUENCE' or 'SpecificSEQUENCE'"
         )
-    created = section.get("created_rel", default.created_rel)
-    generic = section.get("generic_sequence", default.generic_sequence)
+    return rel
+
+
+def graph_options(config: dict[str, Any], where: str) -> tuple[str, bool, bool]:
+    """``(sequence_rel, created_rel, generic_sequence)`` from a header's config dict, validated."""
+    section = config.get("graph", {}) or {}
+    rel = check_sequence_rel(section.get("sequence_rel", HEADER_DEFAULTS["graph", "sequence_rel"]), where)
+    created = section.get("created_rel", HEADER_DEFAULTS["graph", "created_rel"])
+    generic = section.get("generic_sequence", HEADER_DEFAULTS["graph", "generic_sequence"])
     for name, value in (("created_rel", created), ("generic_sequence", generic)):
         if not isinstance(value, bool):
             raise ConfigError(f"{where}: graph.{name} is {value!r}; it must be true or false")
@@ -119,13 +137,10 @@ def graph_options(config: dict[str, Any], where: str) -> tuple[str, bool, bool]:
 
 def parameters(config: dict[str, Any]) -> list[dict[str, Any]]:
     """The table 11 parameters of a run, ``[{name, value}]`` in name order (defaults filled in)."""
-    from mhbp.config.model import RunConfig
-
-    defaults = RunConfig().to_dict()
     rows = []
     for name in sorted(PARAMETER_PATHS):
         section, field = PARAMETER_PATHS[name]
-        value = (config.get(section) or {}).get(field, defaults[section][field])
+        value = (config.get(section) or {}).get(field, HEADER_DEFAULTS[section, field])
         if isinstance(value, tuple):
             value = list(value)
         rows.append({"name": name, "value": value})

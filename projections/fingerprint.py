@@ -18,14 +18,13 @@ import neo4j
 
 from mhbp import cypher
 from projections.base import canonical_json
+from projections.guard import guarded
 
 _RUN = "<run>"
 
 
 def _read(driver: neo4j.Driver, database: str, name: str, run_id: str) -> list[neo4j.Record]:
-    from projections.graph import _guard
-
-    records, _, _ = _guard(
+    records, _, _ = guarded(
         lambda: driver.execute_query(
             cypher.load(name), {"run": run_id}, database_=database, routing_=neo4j.RoutingControl.READ
         ),
@@ -69,11 +68,9 @@ def graph_stats(driver: neo4j.Driver, database: str, run_id: str) -> tuple[dict[
 
 def graph_drop(driver: neo4j.Driver, database: str, run_id: str) -> int:
     """Delete one run's nodes and relationships in bounded transactions; returns nodes deleted."""
-    from projections.graph import _guard
-
     def run() -> int:
         with driver.session(database=database) as session:
             summary = session.run(cypher.load("graph_drop"), {"run": run_id}).consume()
             return summary.counters.nodes_deleted
 
-    return _guard(run, f"dropping run {run_id!r}")
+    return guarded(run, f"dropping run {run_id!r}")

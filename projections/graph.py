@@ -12,9 +12,8 @@ duplicates, and every write is a ``MERGE`` on ``(run, id)``, so replaying an eve
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, TypeVar
+from typing import Any
 
 import neo4j
 from recorders.events import (
@@ -27,12 +26,13 @@ from recorders.events import (
 )
 
 from mhbp import cypher
-from mhbp.errors import GraphError, LogError, Neo4jUnavailableError
-from projections import _rows
-from projections._chain import ChainPlan, Key, plan_chain
-from projections.base import canonical_json, check_header, graph_options, parameters
+from mhbp.errors import GraphError, LogError
+from projections.rows import action_row, perception_row, reward_row, state_row
+from projections.chain import ChainPlan, Key, plan_chain
+from projections.base import NODE_KINDS, canonical_json, check_header, graph_options, parameters
+from projections.fingerprint import graph_drop, graph_fingerprint, graph_stats
+from projections.guard import guarded
 
-T = TypeVar("T")
 
 DEFAULT_BATCH_SIZE = 2000
 """Events per transaction: a few MB of parameters, far inside the server's transaction memory."""
@@ -59,7 +59,7 @@ def ensure_schema(driver: neo4j.Driver, database: str) -> None:
     for statement in cypher.load("schema_graph").split(";\n"):
         text = "\n".join(line for line in statement.splitlines() if not line.lstrip().startswith("//"))
         if text.strip():
-            _guard(lambda t=text: driver.execute_query(t, database_=database), "creating the graph schema")
+            guarded(lambda t=text: driver.execute_query(t, database_=database), "creating the graph schema")
     _schema_done.add(key)
 
 
@@ -121,13 +121,13 @@ class GraphProjector:
                 "parameters": parameters(event.config),
             }
         elif isinstance(event, MacroActionCreated):
-            run.rows["actions"].append(_rows.action_row(event))
+            run.rows["actions"].append(action_row(event))
         elif isinstance(event, PerceptionRecorded):
-            run.rows["perceptions"].append(_rows.perception_row(event))
+            run.rows["perceptions"].append(perception_row(event))
         elif isinstance(event, StateCreated):
-            run.rows["states"].append(_rows.state_row(event))
+            run.rows["states"].append(state_row(event))
         elif isinstance(event, FeedbackGiven):
-            run.rows["rewards"].append(_rows.reward_row(event))
+            run.rows["rewards"].append(reward_row(event))
         else:
             return
         run.buffered += 1
@@ -145,7 +145,7 @@ class GraphProjector:
         work = _Batch(run, chain, generic)
         where = f"projecting run {run.run_id!r} up to event {run.seen}"
         with self.driver.session(database=self.database) as session:
-            _guard(lambda: session.execute_write(work), where, self._stored(run.run_id))
+            guarded(lambda: session.execute_write(work), where, self._stored(run.run_id))
         self.transactions += 1
         run.applied = run.seen
         run.chain_tail = chain.tail
@@ -164,20 +164,13 @@ class GraphProjector:
 
     def counts(self, run_id: str) -> dict[str, int]:
         """Nodes per event kind that creates them (``perception_recorded`` → Perception nodes)."""
-        from projections.base import NODE_KINDS
-        from projections.fingerprint import graph_stats
-
         labels, _ = graph_stats(self.driver, self.database, run_id)
         return {kind: labels.get(label, 0) for kind, label in NODE_KINDS.items()}
 
     def fingerprint(self, run_id: str) -> str:
-        from projections.fingerprint import graph_fingerprint
-
         return graph_fingerprint(self.driver, self.database, run_id)
 
     def drop(self, run_id: str) -> int:
-        from projections.fingerprint import graph_drop
-
         if self._run is not None and self._run.run_id == run_id:
             self._run = None
         return graph_drop(self.driver, self.database, run_id)
@@ -207,7 +200,7 @@ class GraphProjector:
                     lambda tx: [r.data() for r in tx.run(cypher.load("graph_position"), {"run": run_id})]
                 )
 
-        records = _guard(read, f"reading the projection position of run {run_id!r}")
+        records = guarded(read, f"reading the projection position of run {run_id!r}")
         return records[0] if records else None
 
     def _stored(self, run_id: str) -> str:
@@ -295,18 +288,3 @@ def _key(value: Any) -> Key | None:
 
 def _list(key: Key | None) -> list[int] | None:
     return None if key is None else [key[0], key[1]]
-
-
-def _guard(fn: Callable[[], T], where: str, state: str = "") -> T:
-    """Run ``fn``; a lost or unreachable server becomes :class:`Neo4jUnavailableError`."""
-    try:
-        return fn()
-    except (neo4j.exceptions.ServiceUnavailable, neo4j.exceptions.SessionExpired, OSError) as exc:
-        raise Neo4jUnavailableError(
-            f"lost the Neo4j server while {where}: {exc}{state}",
-            hint="start the server again (or fix NEO4J_URI) and run 'mhbp project LOG' again; it resumes",
-        ) from None
-    except neo4j.exceptions.AuthError as exc:
-        raise Neo4jUnavailableError(f"Neo4j refused the credentials while {where}: {exc}") from None
-    except neo4j.exceptions.TransientError as exc:
-        raise GraphError(f"Neo4j kept failing transiently while {where} (retries exhausted): {exc}{state}") from None

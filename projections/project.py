@@ -165,6 +165,7 @@ class _Bar:
     def __init__(self, enabled: bool) -> None:
         self._progress = None
         if enabled:
+            # deferred: rich only when a progress bar is asked for
             from rich.console import Console
             from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 

@@ -34,7 +34,7 @@ from recorders.events import (
 )
 
 from mhbp.errors import LogError
-from projections import _rows
+from projections.rows import action_row, perception_row, reward_row, state_row
 from projections.table_schema import SCHEMAS, TABLE_KINDS
 from projections.base import canonical_json, check_header
 
@@ -199,7 +199,7 @@ class TableProjector:
         if isinstance(e, RunEnded):
             return "ended", {"ended_reason": e.reason, "ended_t_ns": e.t_ns, "ended_index": index}
         if isinstance(e, MacroActionCreated):
-            row = _rows.action_row(e)
+            row = action_row(e)
             return "actions", {**_no_t(row), "n_calls": len(e.calls)}
         if isinstance(e, MicroActionExecuted):
             return "micro_actions", {
@@ -208,11 +208,11 @@ class TableProjector:
                 "commanded": e.commanded, "applied": e.applied, "pain": e.pain,
             }
         if isinstance(e, PerceptionRecorded):
-            return "perceptions", _no_t(_rows.perception_row(e))
+            return "perceptions", _no_t(perception_row(e))
         if isinstance(e, FeedbackGiven):
-            return "feedback", _no_t(_rows.reward_row(e))
+            return "feedback", _no_t(reward_row(e))
         if isinstance(e, StateCreated):
-            return "states", _no_t(_rows.state_row(e))
+            return "states", _no_t(state_row(e))
         if isinstance(e, DecisionMade):
             path = e.candidates[e.chosen] if e.chosen is not None and 0 <= e.chosen < len(e.candidates) else None
             return "decisions", {

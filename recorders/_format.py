@@ -10,7 +10,7 @@ from typing import Any
 from mcap.writer import CompressionType
 
 from mhbp.errors import LogCorruptError, LogError
-from recorders.events import EVENT_TYPES, Event, RunStarted, from_dict
+from recorders.events import TOPIC_KINDS, Event, RunStarted, from_dict
 
 PROFILE = "mhbp"
 """MCAP header profile of every mHBP log."""
@@ -40,11 +40,6 @@ def journal_path(path: Path) -> Path:
     """The journal of the log at ``path``: ``LOG`` + ``.journal`` (see :mod:`recorders.writer`)."""
     path = Path(path)
     return path.with_name(path.name + JOURNAL_SUFFIX)
-
-
-TOPIC_KINDS: dict[str, str] = {cls.TOPIC: kind for kind, cls in EVENT_TYPES.items()}
-if len(TOPIC_KINDS) != len(EVENT_TYPES):  # pragma: no cover - guards edits of events.py
-    raise RuntimeError("two event kinds share one MCAP topic")
 
 
 def channel_metadata(cls: type[Event]) -> dict[str, str]:

@@ -278,6 +278,11 @@ EVENT_TYPES: dict[str, type[Event]] = {
     )
 }
 
+TOPIC_KINDS: dict[str, str] = {cls.TOPIC: kind for kind, cls in EVENT_TYPES.items()}
+"""MCAP topic → event kind (how a channel without ``kind`` metadata is read)."""
+if len(TOPIC_KINDS) != len(EVENT_TYPES):  # pragma: no cover - guards edits of this module
+    raise RuntimeError("two event kinds share one MCAP topic")
+
 NODE_ID_FIELDS: dict[str, str] = {
     MacroActionCreated.KIND: "action_id",
     PerceptionRecorded.KIND: "perception_id",

@@ -50,7 +50,7 @@ def version_mismatches(recorded: dict[str, str]) -> list[str]:
 
 def _libzstd() -> str:
     try:
-        import zstandard
+        import zstandard  # deferred: optional here, a missing package is reported, not raised
     except ImportError:
         return MISSING
     return ".".join(str(part) for part in zstandard.ZSTD_VERSION)

@@ -19,7 +19,8 @@ os.environ.setdefault("COLUMNS", "120")
 def neo4j_settings() -> Iterator:
     """``NEO4J_*`` settings, else the local server's; a local server started here is stopped at the end."""
     from mhbp.graphdb import server as neo4j_server
-    from mhbp.graphdb.connect import resolve_settings, settings_from_env
+    from mhbp.graphdb.connect import resolve_settings
+    from mhbp.graphdb.settings import settings_from_env
 
     started_here = settings_from_env() is None and not neo4j_server.server_status().running
     yield resolve_settings(start_local=True)

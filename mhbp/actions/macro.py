@@ -1,10 +1,11 @@
-"""Macro-actions: the JSON form of thesis fig. 15 and the source form of fig. 16.
+"""Macro-actions in the JSON form of thesis fig. 15: the one parser of a list of calls.
 
 The JSON form is a list of calls ``{"enabled": true, "function": "function_0002", "params":
 {"motor": "RArmEly", "position": {"random": "uniform", "low": -1, "high": 1}, "multiplier": 4}}``.
 The thesis wrote ``"params": {"param1": …}`` and ``"action": "self.function_0002(param1, …)"``
-and executed the text; here parameters are named and typed, random draws are typed specs, and
-the Python-source form (fig. 16) is rendered for people to read only — it is never executed.
+and executed the text; here parameters are named and typed and random draws are typed specs.
+Every list of calls read from outside (a macro-action file, an Action node's ``calls``) goes
+through :func:`parse_calls`. The Python-source form (fig. 16) is :mod:`mhbp.actions.source`.
 """
 
 from __future__ import annotations
@@ -14,15 +15,45 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from mhbp.actions.specs import MICRO_ACTIONS, check_params, is_random_spec, spec_of
-from mhbp.errors import MicroActionError
+from mhbp.actions.specs import MICRO_ACTIONS, check_params, spec_of
+from mhbp.errors import MhbpError, MicroActionError
 from recorders.events import MicroCall
 
 _KEYS = {"enabled", "function", "params"}
 
 
-def parse_calls(value: Any, where: str = "macro-action") -> tuple[MicroCall, ...]:
-    """Validate the fig. 15 JSON value (already decoded) into calls; body-independent checks only."""
+def parse_calls(
+    value: Any, where: str = "macro-action", *, error: type[MhbpError] = MicroActionError, strict: bool = True
+) -> tuple[MicroCall, ...]:
+    """Validate the fig. 15 JSON value (already decoded) into calls; body-independent checks only.
+
+    ``strict`` also checks each call against its micro-action's spec (known function, parameter
+    names, types and bounds); ``strict=False`` checks the shape only, for calls that were checked
+    when they were made (an Action node's) and that the controller checks again when it runs them.
+    A problem is raised as ``error`` (a :class:`MicroActionError` unless the caller names the
+    kind of input, e.g. :class:`GraphError` for an Action node), its message starting with ``where``."""
+    try:
+        return _parse(value, where, strict)
+    except MicroActionError as exc:
+        if error is MicroActionError:
+            raise
+        raise error(exc.message, hint=exc.hint) from None
+
+
+def parse_calls_json(
+    text: Any, where: str, *, error: type[MhbpError] = MicroActionError, strict: bool = True
+) -> tuple[MicroCall, ...]:
+    """:func:`parse_calls` of a JSON text (what an Action node's ``calls`` holds)."""
+    if not isinstance(text, str):
+        raise error(f"{where} must be the JSON text of a list of micro-action calls, got {text!r:.80}")
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise error(f"{where} is not valid JSON ({exc})") from None
+    return parse_calls(value, where, error=error, strict=strict)
+
+
+def _parse(value: Any, where: str, strict: bool) -> tuple[MicroCall, ...]:
     if not isinstance(value, list):
         raise MicroActionError(f"{where}: expected a JSON list of calls, got {type(value).__name__}")
     calls = []
@@ -46,7 +77,10 @@ def parse_calls(value: Any, where: str = "macro-action") -> tuple[MicroCall, ...
         if not isinstance(function, str):
             raise MicroActionError(f"{at}'function' must be a string, got {function!r}")
         params = item.get("params", {})
-        check_params(spec_of(function, at), params, at)
+        if strict:
+            check_params(spec_of(function, at), params, at)
+        elif not isinstance(params, dict):
+            raise MicroActionError(f"{at}'params' must be an object, got {type(params).__name__}")
         calls.append(MicroCall(function=function, params=dict(params), enabled=enabled))
     return tuple(calls)
 
@@ -67,26 +101,6 @@ def to_json_value(calls: Sequence[MicroCall]) -> list[dict[str, Any]]:
     return [{"enabled": c.enabled, "function": c.function, "params": dict(c.params)} for c in calls]
 
 
-def render_source(calls: Sequence[MicroCall]) -> str:
-    """The fig. 16 source form, for reading: one assignment per parameter, then the call.
-
-    A disabled call is rendered commented out. The text is never executed.
-    """
-    lines: list[str] = []
-    for call in calls:
-        spec = MICRO_ACTIONS.get(call.function) if call.function in MICRO_ACTIONS else None
-        order = [p.name for p in spec.params] if spec else []
-        names = [n for n in order if n in call.params] + sorted(k for k in call.params if k not in order)
-        block = [f"{name} = {_literal(call.params[name])}" for name in names]
-        block.append(f"self.{call.function}({', '.join(names)})")
-        if call.enabled:
-            lines.extend(block)
-        else:
-            lines.append("# disabled:")
-            lines.extend(f"# {line}" for line in block)
-    return "\n".join(lines) + ("\n" if lines else "")
-
-
 def direction_of(calls: Sequence[MicroCall]) -> str:
     """``in`` when every enabled call perceives, ``out`` when none does, else ``mixed``."""
     kinds = {MICRO_ACTIONS.get(c.function).direction for c in calls if c.enabled and c.function in MICRO_ACTIONS}
@@ -95,15 +109,3 @@ def direction_of(calls: Sequence[MicroCall]) -> str:
     if "in" in kinds:
         return "mixed"
     return "out"
-
-
-def _literal(value: Any) -> str:
-    if is_random_spec(value):
-        return f"random.uniform({_literal(value.get('low'))}, {_literal(value.get('high'))})"
-    if isinstance(value, bool):
-        return "True" if value else "False"
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)
-    if isinstance(value, float):
-        return repr(value)
-    return json.dumps(value, sort_keys=True) if isinstance(value, (dict, list)) else repr(value)

@@ -33,13 +33,15 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from mhbp.config.model import RunConfig
 from mhbp.errors import MicroActionError, RegistryError, did_you_mean
 from mhbp.registry import Registry
+
+if TYPE_CHECKING:
+    from mhbp.config.model import RunConfig
 
 MAX_ABS = 1e6
 MAX_SECONDS = 60.0

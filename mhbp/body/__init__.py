@@ -2,9 +2,9 @@
 
 ``load_body("atlas")`` (or a path to any MJCF file) gives a :class:`Body`;
 ``Controller(body, config)`` drives it with micro-action calls and returns events.
-See ``_model`` for discovery rules, ``microactions`` for the micro-action definitions,
-``controller`` for timing, driving, memory and pain, ``perception`` for sensor readings,
-``macro`` for the JSON (fig. 15) and source (fig. 16) forms of a macro-action.
+See ``model`` for discovery rules, ``controller`` for timing, driving, memory and pain,
+``perception`` for sensor readings; the micro-action definitions and the fig. 15/16 forms of a
+macro-action are :mod:`mhbp.actions` (no MuJoCo there).
 """
 
 from __future__ import annotations

@@ -292,7 +292,7 @@ class Controller:
                             hint="lower run.timestep or the actuator gains in the MJCF")
 
     def _camera_picture(self, camera: str) -> np.ndarray:
-        from mhbp.body.render import OffscreenRenderer
+        from mhbp.body.render import OffscreenRenderer  # deferred: an OpenGL context only for a camera reading
 
         if self._renderer is None:
             h, w = perception.CAMERA_SIZE

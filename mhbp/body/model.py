@@ -28,6 +28,9 @@ from mhbp.errors import BodyError, did_you_mean
 from mhbp.paths import DATA_DIR
 
 DEFAULT_KEYFRAME = "default"
+CAMERA_GRID = (3, 3)
+"""Rows, columns of the intensity grid a camera reading gives (``perception`` reads it; a camera
+sensor's dimension is its cell count)."""
 _JOINT_TRN = (int(mujoco.mjtTrn.mjTRN_JOINT), int(mujoco.mjtTrn.mjTRN_JOINTINPARENT))
 _MOVING_JOINTS = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
 
@@ -182,8 +185,6 @@ def discover(name: str, path: Path, sha256: str, model: mujoco.MjModel, data: mu
         sname = _name(model, mujoco.mjtObj.mjOBJ_SENSOR, s) or f"sensor{s}"
         kind = mujoco.mjtSensor(model.sensor_type[s]).name.removeprefix("mjSENS_").lower()
         sensors[sname] = SensorInfo(sname, kind, int(model.sensor_dim[s]), int(model.sensor_adr[s]))
-    from mhbp.body.perception import CAMERA_GRID  # local import: perception imports this module
-
     cameras = [_name(model, mujoco.mjtObj.mjOBJ_CAMERA, c) or f"camera{c}" for c in range(model.ncam)]
     for cam in cameras:
         if cam not in sensors:

@@ -19,10 +19,8 @@ from collections.abc import Callable
 import mujoco
 import numpy as np
 
-from mhbp.body.model import Body, SensorInfo
+from mhbp.body.model import CAMERA_GRID, Body, SensorInfo
 
-CAMERA_GRID = (3, 3)
-"""Rows, columns of the intensity grid a camera reading gives."""
 CAMERA_SIZE = (48, 64)
 """Height, width in pixels of the picture a camera reading summarises."""
 

@@ -28,10 +28,10 @@ def _gl_context(width: int, height: int):  # noqa: ANN202 - mujoco's GLContext c
         try:
             if backend == "osmesa":
                 os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
-                from mujoco.osmesa import GLContext
+                from mujoco.osmesa import GLContext  # deferred: the OpenGL backend is chosen at run time
             else:
                 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
-                from mujoco.egl import GLContext
+                from mujoco.egl import GLContext  # deferred: the OpenGL backend is chosen at run time
             ctx = GLContext(width, height)
             ctx.make_current()
             return ctx

@@ -1,13 +1,35 @@
-"""The ``mhbp`` command line. Each area registers its own commands from its ``cli_*`` module."""
+"""The ``mhbp`` command line: the root app and the console entry point.
+
+Each command (or command group) is one module of :mod:`mhbp.cli`, named like the command
+(``ship-logs`` → ``ship_logs.py``), with a ``register(app)`` that adds it here. Errors are
+reported by :mod:`mhbp.cli._errors`, the same way under ``mhbp`` and under a test's ``CliRunner``.
+"""
 
 from __future__ import annotations
 
 import sys
 
 import typer
-from typer._click import exceptions as click_exceptions  # Typer's bundled Click
 
 from mhbp import __version__
+from mhbp.cli import (
+    body,
+    db,
+    decisions,
+    experiments,
+    export,
+    graph,
+    log,
+    project,
+    record,
+    render,
+    replay,
+    report,
+    ship_logs,
+    sweep,
+    tutor,
+)
+from mhbp.cli._errors import report as report_error
 from mhbp.errors import MhbpError
 
 app = typer.Typer(
@@ -37,28 +59,13 @@ def _root(
     """mHBP command line."""
 
 
-def _register_all() -> None:
-    from mhbp.cli import body as cli_body
-    from mhbp.cli import db as cli_db
-    from mhbp.cli import decisions as cli_decisions
-    from mhbp.cli import experiments as cli_experiments
-    from mhbp.cli import export as cli_export
-    from mhbp.cli import graph as cli_graph
-    from mhbp.cli import log as cli_log
-    from mhbp.cli import replay as cli_replay
-    from mhbp.cli import render as cli_render
-    from mhbp.cli import report as cli_report
-    from mhbp.cli import record as cli_run
-    from mhbp.cli import sweep as cli_sweep
+COMMANDS = (
+    db, log, body, project, graph, experiments, record, tutor, decisions, replay, ship_logs, report, sweep, render, export,
+)
+"""The command modules, in the order ``mhbp --help`` lists them."""
 
-    for module in (
-        cli_db, cli_log, cli_body, cli_graph, cli_experiments, cli_run, cli_decisions, cli_replay, cli_report, cli_sweep,
-        cli_render, cli_export,
-    ):
-        module.register(app)
-
-
-_register_all()
+for _module in COMMANDS:
+    _module.register(app)
 
 
 def main() -> None:
@@ -67,19 +74,19 @@ def main() -> None:
         # standalone_mode=False returns a command's exit code instead of exiting, and lets usage
         # errors escape as tracebacks: exit with the returned code, print usage errors as Click does.
         code = app(standalone_mode=False)
-    except click_exceptions.UsageError as exc:
-        # one line, like every other error: what was wrong, and where to read how to call it
-        where = exc.ctx.command_path if exc.ctx is not None else "mhbp"
-        message = exc.format_message().strip()
-        if message:  # a group called without a command has shown its help already
-            typer.echo(f"error: {where}: {message} (see '{where} --help')", err=True)
+    except typer.TyperException as exc:  # Typer's (bundled) Click errors derive from it
+        if hasattr(exc, "ctx"):  # a usage error: one line, what was wrong and where its help is
+            where = exc.ctx.command_path if exc.ctx is not None else "mhbp"
+            message = exc.format_message().strip()
+            if message:  # a group called without a command has shown its help already
+                typer.echo(f"error: {where}: {message} (see '{where} --help')", err=True)
+        elif hasattr(exc, "show"):
+            exc.show()
+        else:
+            typer.echo(f"error: {exc.format_message()}", err=True)
         sys.exit(exc.exit_code)
-    except click_exceptions.ClickException as exc:
-        exc.show()
-        sys.exit(exc.exit_code)
-    except MhbpError as exc:
-        typer.echo(f"error: {exc}", err=True)
-        sys.exit(exc.exit_code)
+    except MhbpError as exc:  # raised outside a command (commands report their own)
+        sys.exit(report_error(exc))
     except typer.Exit as exc:
         sys.exit(exc.exit_code)
     except typer.Abort:

@@ -6,6 +6,8 @@ from pathlib import Path
 
 import typer
 
+from mhbp.cli._errors import one_line_errors
+
 body_app = typer.Typer(
     help=(
         "The simulated body (MuJoCo MJCF) and its micro-actions. The default body is 'atlas', "
@@ -18,8 +20,10 @@ _BODY = typer.Option("atlas", "--body", "-b", help="'atlas' (data/atlas.xml) or 
 
 
 @body_app.command("info")
+@one_line_errors
 def info(body: str = _BODY) -> None:
     """List the body's motors (joint name, range in radians, default, how it is driven), actuators, sensors and sites."""
+    # deferred: command body; 'mhbp --help' stays fast
     from mhbp.body import load_body
     from mhbp.body.perception import channels
 
@@ -43,6 +47,7 @@ def info(body: str = _BODY) -> None:
 
 
 @body_app.command("render")
+@one_line_errors
 def render(
     output: Path = typer.Option(..., "--output", "-o", help="PNG file to write."),
     body: str = _BODY,
@@ -57,8 +62,10 @@ def render(
 
     Example: mhbp body render --macro raise_arm.json --seconds 1 -o pose.png
     """
+    # deferred: command body; 'mhbp --help' stays fast
     import numpy as np
 
+    # deferred: command body; 'mhbp --help' stays fast
     from mhbp.body import Controller, load_body
     from mhbp.actions.macro import load_calls
     from mhbp.body.render import OffscreenRenderer, overview_camera, write_png
@@ -76,6 +83,7 @@ def render(
     for index, call in enumerate(calls):
         controller.execute(1, index, call, rng, ids)
     controller.advance(seconds)
+    # deferred: command body; 'mhbp --help' stays fast
     import mujoco
 
     mujoco.mj_forward(b.model, b.data)
@@ -87,9 +95,12 @@ def render(
 
 
 @body_app.command("source")
+@one_line_errors
 def source(file: Path = typer.Argument(..., help="A macro-action in the JSON form of thesis fig. 15.")) -> None:
     """Print a macro-action JSON file in the Python-source form of thesis fig. 16 (for reading; never executed)."""
-    from mhbp.actions.macro import direction_of, load_calls, render_source
+    # deferred: command body; 'mhbp --help' stays fast
+    from mhbp.actions.macro import direction_of, load_calls
+    from mhbp.actions.source import render_source
 
     calls = load_calls(file)
     typer.echo(f"# {len(calls)} call(s), direction {direction_of(calls)}")

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import typer
 
+from mhbp.cli._errors import one_line_errors
 from mhbp.graphdb import server as neo4j_server
-from mhbp.errors import MhbpError
 
 db_app = typer.Typer(
     name="db",
@@ -17,11 +17,6 @@ db_app = typer.Typer(
     ),
     no_args_is_help=True,
 )
-
-
-def _fail(exc: MhbpError) -> None:
-    typer.echo(f"error: {exc}", err=True)
-    raise typer.Exit(code=exc.exit_code)
 
 
 def _echo_err(message: str) -> None:
@@ -39,57 +34,46 @@ def _print_status(st: neo4j_server.ServerStatus) -> None:
 
 
 @db_app.command("start")
+@one_line_errors
 def start() -> None:
     """Start the local Neo4j in the background (installing it on first use) and wait until it answers.
 
     Running it again while the server runs only says so. 'mhbp db status' shows the details.
     """
-    try:
-        neo4j_server.start_server(progress=_echo_err)
-    except MhbpError as exc:
-        _fail(exc)
+    neo4j_server.start_server(progress=_echo_err)
 
 
 @db_app.command("stop")
+@one_line_errors
 def stop() -> None:
     """Stop the local Neo4j cleanly (the data stays)."""
-    try:
-        typer.echo(neo4j_server.stop_server())
-    except MhbpError as exc:
-        _fail(exc)
+    typer.echo(neo4j_server.stop_server())
 
 
 @db_app.command("status")
+@one_line_errors
 def status() -> None:
     """Show whether the local Neo4j runs: its URI, version, pid, data folder and log file.
 
     Exits 0 when it runs and 1 when it is stopped.
     """
-    try:
-        st = neo4j_server.server_status()
-    except MhbpError as exc:
-        _fail(exc)
+    st = neo4j_server.server_status()
     _print_status(st)
     if not st.running:
         raise typer.Exit(code=1)
 
 
 @db_app.command("reset")
+@one_line_errors
 def reset(
     yes: bool = typer.Option(False, "--yes", "-y", help="Do not ask for confirmation."),
 ) -> None:
     """Stop the local Neo4j and delete its data folder and password: the next start begins empty."""
-    try:
-        cfg = neo4j_server.ServerConfig.from_env()
-    except MhbpError as exc:
-        _fail(exc)
+    cfg = neo4j_server.ServerConfig.from_env()
     if not yes and not typer.confirm(f"Delete every graph in {cfg.data_dir}?", default=False):
         typer.echo("Nothing deleted.", err=True)
         raise typer.Exit(code=1)
-    try:
-        typer.echo(neo4j_server.reset_server(cfg))
-    except MhbpError as exc:
-        _fail(exc)
+    typer.echo(neo4j_server.reset_server(cfg))
 
 
 def register(app: typer.Typer) -> None:

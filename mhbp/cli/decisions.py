@@ -6,9 +6,11 @@ from pathlib import Path
 
 import typer
 
+from mhbp.cli._errors import one_line_errors
 from mhbp.errors import LogError
 
 
+@one_line_errors
 def decisions(
     log: Path = typer.Argument(..., help="An mHBP MCAP event log (from 'mhbp record'), complete or cut short by a crash."),
     cycles: int | None = typer.Option(
@@ -22,10 +24,12 @@ def decisions(
     similar States, and what the engine did (decided and replayed macro-actions, or could not
     decide and brainstormed, babbled or perceived more). A summary line ends the output.
     """
+    # deferred: command body; 'mhbp --help' stays fast
     from mhbp.report.decision_log import Summary, decision_lines
 
     if not log.is_file():
         raise LogError(f"no log file at {log}", hint="give the path of an .mcap log written by 'mhbp record'")
+    # deferred: command body; 'mhbp --help' stays fast
     from recorders.reader import open_log
 
     reader = open_log(log)

@@ -8,6 +8,7 @@ from typing import Any
 
 import typer
 
+from mhbp.cli._errors import one_line_errors
 from mhbp.config import schema
 from mhbp.config.fields import field_ranges
 from mhbp.config.model import RunConfig
@@ -24,6 +25,7 @@ experiments_app = typer.Typer(
 
 
 @experiments_app.callback()
+@one_line_errors
 def _list(ctx: typer.Context) -> None:
     """List the experiments: name, parent, one-line summary."""
     if ctx.invoked_subcommand is not None:
@@ -74,6 +76,7 @@ def render_config(config: RunConfig) -> str:
 
 
 @experiments_app.command("show")
+@one_line_errors
 def show(
     experiment: str = typer.Argument(..., help="An experiment name (e.g. experiment-08) or a path to a .toml file."),
     as_json: bool = typer.Option(False, "--json", help="Print the resolved config as JSON (as in a log header)."),

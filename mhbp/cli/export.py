@@ -6,6 +6,7 @@ from pathlib import Path
 
 import typer
 
+from mhbp.cli._errors import one_line_errors
 from mhbp.cli.render import FrameBars, interrupted_note
 
 export_app = typer.Typer(
@@ -20,6 +21,7 @@ def register(app: typer.Typer) -> None:
 
 
 @export_app.command("foxglove")
+@one_line_errors
 def foxglove_command(
     target: str = typer.Argument(
         ..., metavar="LOG|EXPERIMENT",
@@ -39,6 +41,7 @@ def foxglove_command(
 
     Example: mhbp export foxglove experiment-09 -o exp9.mcap
     """
+    # deferred: command body; 'mhbp --help' stays fast
     from mhbp.errors import ViewError
     from mhbp.replay.run import resolve_log
     from mhbp.view.foxglove import MIN_FPS, export_foxglove

@@ -9,7 +9,8 @@ from pathlib import Path
 
 import typer
 
-from mhbp.errors import MhbpError, RegistryError, did_you_mean
+from mhbp.cli._errors import one_line_errors
+from mhbp.errors import RegistryError, did_you_mean
 
 log_app = typer.Typer(
     name="log",
@@ -25,12 +26,8 @@ log_app = typer.Typer(
 _FILE = typer.Argument(..., help="An .mcap log written by 'mhbp record' (complete or truncated).", show_default=False)
 
 
-def _fail(exc: MhbpError) -> None:
-    typer.echo(f"error: {exc}", err=True)
-    raise typer.Exit(code=exc.exit_code)
-
-
 @log_app.command("info")
+@one_line_errors
 def info(file: Path = _FILE) -> None:
     """Summarise a log: run header, events per kind, simulated duration, complete or truncated.
 
@@ -38,13 +35,11 @@ def info(file: Path = _FILE) -> None:
     with the number of events that are still readable. A log this mHBP cannot read (an unknown
     event kind, a newer schema version) is summarised, then refused with a non-zero exit.
     """
+    # deferred: command body; 'mhbp --help' stays fast
     from recorders.reader import open_log
     from recorders.versions import version_mismatches
 
-    try:
-        reader = open_log(file)
-    except MhbpError as exc:
-        _fail(exc)
+    reader = open_log(file)
     header, status = reader.header, reader.status()
     typer.echo(f"log:         {file} ({file.stat().st_size} bytes)")
     typer.echo(f"status:      {status.message}")
@@ -61,10 +56,7 @@ def info(file: Path = _FILE) -> None:
     typer.echo(f"events:      {status.count}")
     for kind, count in status.kinds.items():
         typer.echo(f"  {kind:<24}{count:>10}")
-    try:
-        _check_decodable(reader)
-    except MhbpError as exc:
-        _fail(exc)
+    _check_decodable(reader)
 
 
 def _check_decodable(reader) -> None:  # noqa: ANN001 - recorders.reader.LogReader, imported lazily
@@ -76,6 +68,7 @@ def _check_decodable(reader) -> None:  # noqa: ANN001 - recorders.reader.LogRead
 
 
 @log_app.command("cat")
+@one_line_errors
 def cat(
     file: Path = _FILE,
     kind: list[str] = typer.Option(
@@ -92,33 +85,31 @@ def cat(
     With --json each line is machine-readable instead. On a truncated log every readable event
     is printed and a note on stderr says where the log stops.
     """
+    # deferred: command body; 'mhbp --help' stays fast
     from recorders.events import EVENT_TYPES, encode
     from recorders.reader import open_log
 
     wanted = set(kind or ())
-    try:
-        for name in sorted(wanted):
-            if name not in EVENT_TYPES:
-                raise RegistryError(
-                    f"unknown event kind '{name}' for --kind{did_you_mean(name, EVENT_TYPES.keys())}",
-                    hint="kinds: " + ", ".join(sorted(EVENT_TYPES)),
-                )
-        reader = open_log(file)
-        lines = []
-        for index, event in reader.indexed():
-            if wanted and event.KIND not in wanted:
-                continue
-            canonical = encode(event).decode()
-            if as_json:
-                lines.append(f'{{"event":{canonical},"index":{index},"kind":{json.dumps(event.KIND)}}}')
-            else:
-                fields = json.loads(canonical)
-                fields.pop("t_ns", None)
-                fields.pop("v", None)
-                compact = json.dumps(fields, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
-                lines.append(f"{index:>7} {event.t_ns / 1e9:>12.6f}s {event.KIND:<22} {compact}")
-    except MhbpError as exc:
-        _fail(exc)
+    for name in sorted(wanted):
+        if name not in EVENT_TYPES:
+            raise RegistryError(
+                f"unknown event kind '{name}' for --kind{did_you_mean(name, EVENT_TYPES.keys())}",
+                hint="kinds: " + ", ".join(sorted(EVENT_TYPES)),
+            )
+    reader = open_log(file)
+    lines = []
+    for index, event in reader.indexed():
+        if wanted and event.KIND not in wanted:
+            continue
+        canonical = encode(event).decode()
+        if as_json:
+            lines.append(f'{{"event":{canonical},"index":{index},"kind":{json.dumps(event.KIND)}}}')
+        else:
+            fields = json.loads(canonical)
+            fields.pop("t_ns", None)
+            fields.pop("v", None)
+            compact = json.dumps(fields, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
+            lines.append(f"{index:>7} {event.t_ns / 1e9:>12.6f}s {event.KIND:<22} {compact}")
     _emit(lines)
     status = reader.status()
     if not status.complete:
@@ -126,6 +117,7 @@ def cat(
 
 
 @log_app.command("recover")
+@one_line_errors
 def recover(
     source: Path = typer.Argument(..., help="The truncated log to read (it is never modified).", show_default=False),
     target: Path = typer.Argument(..., help="Where to write the complete log.", show_default=False),
@@ -136,12 +128,10 @@ def recover(
     The new file is written next to TARGET under a temporary name and renamed only when it is
     complete, so a failure leaves no partial output. No run_ended event is invented.
     """
+    # deferred: command body; 'mhbp --help' stays fast
     from recorders.recovery import recover as rewrite
 
-    try:
-        before, after = rewrite(source, target, force=force)
-    except MhbpError as exc:
-        _fail(exc)
+    before, after = rewrite(source, target, force=force)
     typer.echo(f"read:    {source}: {before.message}")
     typer.echo(f"wrote:   {target}: {after.message}")
 

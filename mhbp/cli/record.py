@@ -1,4 +1,4 @@
-"""``mhbp record`` (run an experiment into a log) and ``mhbp tutor`` (reward a running recording)."""
+"""``mhbp record``: run an experiment into an MCAP log (and, live, into the Neo4j graph)."""
 
 from __future__ import annotations
 
@@ -8,21 +8,15 @@ from typing import Any
 
 import typer
 
-tutor_app = typer.Typer(
-    help=(
-        "Be the human tutor of a running recording (one started with 'mhbp record … --tutor human'). "
-        "The recording listens on 127.0.0.1 and logs what you send at its current simulation time."
-    ),
-    no_args_is_help=True,
-)
+from mhbp.cli._errors import one_line_errors
 
 
 def register(app: typer.Typer) -> None:
-    """Add ``record`` and ``tutor`` to the root app."""
+    """Add ``record`` to the root app."""
     app.command("record")(record_command)
-    app.add_typer(tutor_app, name="tutor")
 
 
+@one_line_errors
 def record_command(
     target: str = typer.Argument(
         ..., metavar="CONFIG|EXPERIMENT",
@@ -64,10 +58,12 @@ def record_command(
 ) -> None:
     """Run an experiment: the agent babbles, brainstorms, decides and is rewarded while every event
     goes to an MCAP log and (see --graph) into the Neo4j graph. Ctrl-C ends the run cleanly (the log is complete)."""
+    # deferred: command body; 'mhbp --help' stays fast
     from mhbp.run.record import record, resolve_config
 
     config = resolve_config(target, sim_seconds=sim_seconds, tutor=tutor, body=body, memory=memory)
     if sets:
+        # deferred: command body; 'mhbp --help' stays fast
         from mhbp.config import overrides
 
         config = overrides.apply(config, [(k, v[0]) for k, v in overrides.parse_sets(sets, many=False)])
@@ -92,6 +88,7 @@ def record_command(
 
 def _live_view(config: Any, port: int) -> Any:
     """The live Foxglove view of a run of ``config``'s body (started before the run, so a viewer can connect first)."""
+    # deferred: command body; 'mhbp --help' stays fast
     from mhbp.body import load_body
     from mhbp.view.live import LiveView
 
@@ -101,6 +98,7 @@ def _live_view(config: Any, port: int) -> Any:
 def _progress(total: float, quiet: bool) -> tuple[Any, Any, Any]:
     if quiet:
         return None, None, None
+    # deferred: command body; 'mhbp --help' stays fast
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     progress = Progress(
@@ -165,43 +163,3 @@ def _graph_line(result: Any) -> str:
     if result.graph == "after":
         return f"graph projected after the run in {result.graph_seconds:.1f} s"
     return "no graph: project it with 'mhbp project LOG'"
-
-
-@tutor_app.command("reward")
-def tutor_reward(
-    value: str = typer.Argument(..., metavar="VALUE", help="The reward, e.g. +10 or 1.5; for a penalty use 'mhbp tutor penalty 10' (or '-- -10')."),
-    note: str = typer.Option("", "--note", help="A short note stored with the Reward node (at most 200 characters)."),
-    run: str = typer.Option(None, "--run", metavar="RUN_ID", help="The recording to tutor, when several listen (by run id; default: the only one)."),
-) -> None:
-    """Send a reward to the running recording; it is logged at the recording's current simulation time.
-    If it does not answer in time the same message is sent again, and it is applied once."""
-    _send(_number(value), note, run)
-
-
-@tutor_app.command("penalty")
-def tutor_penalty(
-    value: str = typer.Argument(..., metavar="VALUE", help="Size of the penalty, e.g. 10 (sent as -10)."),
-    note: str = typer.Option("", "--note", help="A short note stored with the Reward node (at most 200 characters)."),
-    run: str = typer.Option(None, "--run", metavar="RUN_ID", help="The recording to tutor, when several listen (by run id; default: the only one)."),
-) -> None:
-    """Send a penalty (a negative reward) to the running recording."""
-    _send(-abs(_number(value)), note, run)
-
-
-def _number(text: str) -> float:
-    from mhbp.errors import TutorError
-
-    try:
-        value = float(text)
-    except ValueError:
-        raise TutorError(f"reward {text!r} is not a number", hint="e.g. 'mhbp tutor reward +10'") from None
-    if not math.isfinite(value):
-        raise TutorError(f"reward {text!r} must be a finite number")
-    return value
-
-
-def _send(value: float, note: str, run: str | None) -> None:
-    from mhbp.run.tutor_client import send_reward
-
-    answer = send_reward(value, note, run=run)
-    typer.echo(f"sent {value:+g} to run {answer.get('run_id')}")

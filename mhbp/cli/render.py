@@ -9,6 +9,7 @@ from typing import Any
 
 import typer
 
+from mhbp.cli._errors import one_line_errors
 GIF_FPS = 10.0
 GIF_SIZE = "320x240"
 
@@ -18,6 +19,7 @@ def register(app: typer.Typer) -> None:
     app.command("render")(render_command)
 
 
+@one_line_errors
 def render_command(
     target: str = typer.Argument(
         ..., metavar="LOG|EXPERIMENT",
@@ -42,6 +44,7 @@ def render_command(
 
     Example: mhbp render experiment-09 -o exp9.mp4 --from 5 --to 15
     """
+    # deferred: command body; 'mhbp --help' stays fast
     from mhbp.replay.run import resolve_log
     from mhbp.view.frames import resimulate
     from mhbp.view.video import parse_size, render_video
@@ -78,6 +81,7 @@ def interrupted_note(out: Path) -> Iterator[None]:
 
 def _check_camera_early(path: Path, camera: str) -> None:
     """Refuse an unknown ``--camera`` before the re-simulation, from the body the log names."""
+    # deferred: command body; 'mhbp --help' stays fast
     from mhbp.body import load_body
     from mhbp.view.video import FREE_CAMERA, check_camera
     from recorders.reader import open_log
@@ -94,6 +98,7 @@ class FrameBars:
         self.progress: Any = None
         self._resim = self._render = None
         if not quiet:
+            # deferred: command body; 'mhbp --help' stays fast
             from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
             self.progress = Progress(TextColumn("[bold]{task.description:<14}"), BarColumn(), MofNCompleteColumn(),

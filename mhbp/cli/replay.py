@@ -1,4 +1,4 @@
-"""``mhbp replay`` (re-run a log and verify every event) and ``mhbp ship-logs`` (re-record the shipped logs)."""
+"""``mhbp replay``: re-run a log from its own header and inputs and verify every event."""
 
 from __future__ import annotations
 
@@ -7,13 +7,15 @@ from typing import Any
 
 import typer
 
+from mhbp.cli._errors import one_line_errors
+
 
 def register(app: typer.Typer) -> None:
-    """Add ``replay`` and ``ship-logs`` to the root app."""
+    """Add ``replay`` to the root app."""
     app.command("replay")(replay_command)
-    app.command("ship-logs")(ship_logs_command)
 
 
+@one_line_errors
 def replay_command(
     target: str = typer.Argument(
         ..., metavar="EXPERIMENT|LOG",
@@ -28,6 +30,7 @@ def replay_command(
     """Re-run a recorded run from its log alone (config, seed, body, recorded tutor input) and
     compare every event with the log. Prints the Decision Engine's log and a summary; exits 0 when
     every event matches, 1 with the first difference (event index, kind, field, both values)."""
+    # deferred: command body; 'mhbp --help' stays fast
     from mhbp.replay.summary import summarize
     from mhbp.report.decision_log import decision_lines
     from mhbp.errors import ReplayMismatchError
@@ -61,8 +64,10 @@ def replay_command(
 
 
 def _progress(path: Path) -> tuple[Any, Any]:
+    # deferred: command body; 'mhbp --help' stays fast
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
+    # deferred: command body; 'mhbp --help' stays fast
     from recorders.reader import open_log
 
     reader = open_log(path)
@@ -85,16 +90,3 @@ def _progress(path: Path) -> tuple[Any, Any]:
             progress.update(task, completed=min(sim, total), sim=sim, events=stats.events)
 
     return progress, on_step
-
-
-def ship_logs_command(
-    only: list[str] = typer.Option(None, "--only", help="Re-record only this experiment (repeatable), e.g. --only experiment-08."),
-    out_dir: Path = typer.Option(None, "--out-dir", help="Folder to write the logs to (default: the repository's data/logs)."),
-) -> None:
-    """Re-record the shipped logs data/logs/<experiment>.mcap with their fixed seed, scripted tutor
-    and simulated length (see mhbp/replay/shipped.py). Run it when behaviour changed on purpose; the
-    reproducibility tests then check the new logs replay exactly."""
-    from mhbp.replay.shipped import ship
-
-    for line in ship(only=only or None, out_dir=out_dir, echo=typer.echo):
-        typer.echo(line)

@@ -6,9 +6,13 @@ from pathlib import Path
 
 import typer
 
+from mhbp.cli._errors import one_line_errors
+from mhbp.errors import MhbpError
+
 DEFAULT_OUT = Path("out/report")  # kept equal to mhbp.report.DEFAULT_OUT (checked by a test)
 
 
+@one_line_errors
 def report(
     logs: list[Path] = typer.Argument(
         None,
@@ -29,6 +33,7 @@ def report(
     """Compare experiments: a table of per-run figures, what the thesis reported next to what
     each run shows, and plots of rewards, pain, outcomes, similar states and path values.
     Given sweep folders, aggregate their runs across seeds instead."""
+    # deferred: command body; 'mhbp --help' stays fast
     from mhbp.report.sweep import is_sweep
 
     inputs = list(logs or [])
@@ -36,7 +41,8 @@ def report(
     if sweeps:
         _sweep_report(inputs, sweeps, out)
         return
-    from mhbp.report.write import default_logs, write_report  # matplotlib is heavy: import on use
+    # deferred: matplotlib is heavy; 'mhbp --help' stays fast
+    from mhbp.report.write import default_logs, write_report
 
     inputs = inputs or default_logs()
     result = write_report(inputs, out if out is not None else DEFAULT_OUT)
@@ -49,7 +55,7 @@ def report(
 
 
 def _sweep_report(inputs: list[Path], sweeps: list[Path], out: Path | None) -> None:
-    from mhbp.errors import MhbpError
+    # deferred: matplotlib is heavy; 'mhbp --help' stays fast
     from mhbp.report.sweep import write_sweep_report
 
     others = [p for p in inputs if p not in sweeps]

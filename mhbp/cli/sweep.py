@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import typer
 
+from mhbp.cli._errors import one_line_errors
 
+
+@one_line_errors
 def sweep_command(
     target: str = typer.Argument(
         ..., metavar="EXPERIMENT|CONFIG",
@@ -39,6 +43,7 @@ def sweep_command(
     byte-identical to recording that task alone, whatever the number of workers. A failed task is
     reported and the others go on; Ctrl-C stops cleanly and --resume finishes the sweep.
     Aggregate the results with 'mhbp report DIR'."""
+    # deferred: command body; 'mhbp --help' stays fast
     from mhbp.sweep.run import run_sweep
     from mhbp.sweep.tasks import parse_seeds, plan_sweep
 
@@ -46,11 +51,10 @@ def sweep_command(
     typer.echo(f"sweep {plan.base.experiment}: {len(plan.tasks)} task(s) = {len({t.seed for t in plan.tasks})} seed(s)"
                f" × {len(plan.tasks) // max(1, len({t.seed for t in plan.tasks}))} setting(s), {plan.base.run.sim_seconds:g} s simulated each")
     if workers is None:
-        import os
-
         workers = os.cpu_count() or 1
     run_sweep(plan, output, workers=workers, address=address, resume=resume, progress=not quiet, echo=typer.echo)
     if project:
+        # deferred: command body; 'mhbp --help' stays fast
         from mhbp.sweep.project import project_sweep
 
         project_sweep(output, progress=not quiet, echo=typer.echo)

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from mhbp.config import engine_tables, schema
+from mhbp.config import schema
 from mhbp.config.model import RunConfig
 from mhbp.errors import ConfigError, did_you_mean
 from mhbp.paths import EXPERIMENTS_DIR, REPO_ROOT
@@ -204,25 +204,6 @@ def load_chain(name_or_path: str | Path) -> list[tuple[ExperimentInfo, RunConfig
 def list_experiments(directory: Path = EXPERIMENTS_DIR) -> list[ExperimentInfo]:
     """The experiment files of a folder, by name (``baseline`` before ``experiment-01`` …)."""
     return [read_experiment(p) for p in sorted(directory.glob("*.toml"), key=lambda p: p.stem)]
-
-
-def config_from_dict(data: dict[str, Any], *, where: str = "run header") -> RunConfig:
-    """The inverse of ``RunConfig.to_dict()``, as strict as a TOML file; missing keys keep defaults."""
-    if not isinstance(data, dict):
-        raise ConfigError(f"{where}: the config must be an object, got {type(data).__name__}")
-    data = engine_tables.upgrade_header_config(data)
-    values = schema.default_values()
-    meta: dict[str, str] = {}
-    sections = schema.section_types()
-    for key, value in data.items():
-        if key in sections:
-            values[key].update(schema.check_section(where, key, value))
-        elif key in schema.META_KEYS:
-            meta[key] = schema.check_meta(where, key, value)
-        else:
-            known = list(schema.META_KEYS) + list(sections)
-            raise ConfigError(f"{where}: unknown config key '{key}'{did_you_mean(key, known)}")
-    return schema.build(values, meta, where=where)
 
 
 def flatten(config: RunConfig) -> dict[str, Any]:

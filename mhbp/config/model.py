@@ -3,7 +3,7 @@
 A config is resolved from ``experiments/<name>.toml`` files, each naming the
 experiment it ``extends`` and carrying only its own changes. The resolved config
 is written into every log's run header (``RunConfig.to_dict()``), and a replay
-rebuilds it from there (``RunConfig.from_dict()``).
+rebuilds it from there (``mhbp.config.schema.config_from_dict``, as strict as a TOML file).
 
 Sections map one-to-one to TOML tables: ``[run]``, ``[body]``, ``[micro_actions]``,
 ``[pain]``, ``[perception]``, ``[babbling]``, ``[brainstorm]``, ``[tutor]``,
@@ -251,13 +251,6 @@ class RunConfig:
         for section, key in HOW_NOT_WHAT:
             data[section].pop(key, None)
         return data
-
-    @classmethod
-    def from_dict(cls, data: dict[str, Any], *, where: str = "run header") -> RunConfig:
-        """The inverse of :meth:`to_dict`, strictly typed (see ``mhbp.experiments.config_from_dict``)."""
-        from mhbp.config.experiments import config_from_dict
-
-        return config_from_dict(data, where=where)
 
 
 HOW_NOT_WHAT: tuple[tuple[str, str], ...] = (("decision", "memory"),)

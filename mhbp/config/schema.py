@@ -14,7 +14,7 @@ from typing import Any
 from mhbp.config import engine_tables
 from mhbp.config.fields import check_fields, dataclass_types, type_name
 from mhbp.config.model import RunConfig
-from mhbp.errors import ConfigError
+from mhbp.errors import ConfigError, did_you_mean
 
 META_KEYS = ("experiment", "description", "thesis_result")
 """Top-level string fields of ``RunConfig`` that are not sections."""
@@ -68,3 +68,22 @@ def build(values: dict[str, dict[str, Any]], meta: dict[str, str], *, where: str
         else:
             sections[name] = cls(**values[name])
     return RunConfig(**meta, **sections)
+
+
+def config_from_dict(data: dict[str, Any], *, where: str = "run header") -> RunConfig:
+    """The inverse of ``RunConfig.to_dict()``, as strict as a TOML file; missing keys keep defaults."""
+    if not isinstance(data, dict):
+        raise ConfigError(f"{where}: the config must be an object, got {type(data).__name__}")
+    data = engine_tables.upgrade_header_config(data)
+    values = default_values()
+    meta: dict[str, str] = {}
+    sections = section_types()
+    for key, value in data.items():
+        if key in sections:
+            values[key].update(check_section(where, key, value))
+        elif key in META_KEYS:
+            meta[key] = check_meta(where, key, value)
+        else:
+            known = list(META_KEYS) + list(sections)
+            raise ConfigError(f"{where}: unknown config key '{key}'{did_you_mean(key, known)}")
+    return build(values, meta, where=where)

@@ -27,6 +27,8 @@ from typing import Any
 
 import numpy as np
 
+from mhbp.actions.macro import direction_of
+from mhbp.actions.specs import MICRO_ACTIONS
 from mhbp.engines.base import EngineContext
 from mhbp.errors import ConfigError, did_you_mean
 from recorders.events import Event, MacroActionCreated, MicroCall
@@ -42,8 +44,6 @@ class BabblingEngine:
     name = "babbling"
 
     def __init__(self, ctx: EngineContext) -> None:
-        from mhbp.actions.specs import MICRO_ACTIONS
-
         self.ctx = ctx
         self.config = ctx.config
         b = self.config.babbling
@@ -84,8 +84,6 @@ class BabblingEngine:
             calls = [call] * n
         if not calls:
             return []
-        from mhbp.actions.macro import direction_of
-
         return [
             MacroActionCreated(
                 t_ns=now_ns,

@@ -15,9 +15,11 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 
 from mhbp.config.model import RunConfig
+from mhbp.engines.memory.neo4j import Neo4jMemory
+from mhbp.engines.registry import ENGINES
 from mhbp.graphdb.read import GraphReader
 from mhbp.ids import IdCounter
-from mhbp.engines.registry import ENGINES
+from mhbp.seeding import named_stream
 from recorders.events import Event
 
 if TYPE_CHECKING:
@@ -45,8 +47,6 @@ class EngineContext:
 
     def __post_init__(self) -> None:
         if self.memory is None and self.graph is not None:
-            from mhbp.engines.memory.neo4j import Neo4jMemory
-
             self.memory = Neo4jMemory(self.graph, sync=lambda: None, window=self.config.decision.state_perceptions)
 
 
@@ -70,8 +70,6 @@ class TimedEngine(Protocol):
 
 def engine_rng(seed: int, name: str) -> np.random.Generator:
     """The own stream of engine ``name`` in run ``seed`` (a SeedSequence child keyed by CRC-32 of the name)."""
-    from mhbp.seeding import named_stream
-
     return named_stream(seed, name)
 
 

@@ -11,8 +11,9 @@ from __future__ import annotations
 
 from typing import Any
 
+from mhbp.actions.macro import direction_of, parse_calls_json
 from mhbp.engines.base import EngineContext
-from mhbp.errors import MicroActionError
+from mhbp.errors import GraphError, MicroActionError
 from recorders.events import Event, MacroActionCreated, MicroCall
 
 
@@ -60,8 +61,6 @@ class BrainstormEngine:
         except MicroActionError:
             self.invalid += 1
             return []
-        from mhbp.actions.macro import direction_of
-
         return [
             MacroActionCreated(
                 t_ns=now_ns,
@@ -74,15 +73,12 @@ class BrainstormEngine:
         ]
 
     def _action_at(self, offset: int, direction: str | None = None) -> tuple[int, list[MicroCall]]:
-        from mhbp.engines.decision import parse_calls
-
         row = self.ctx.memory.action_at(offset, direction)
         if row is None:
-            from mhbp.errors import GraphError
-
             raise GraphError(f"brainstorm: no Action at offset {offset} of run {self.ctx.memory.run_id}")
         action_id = int(row["id"])
-        return action_id, list(parse_calls(row["calls"], action_id))
+        calls = parse_calls_json(row["calls"], f"Action {action_id}: 'calls'", error=GraphError, strict=False)
+        return action_id, list(calls)
 
 
 def combine(calls_a: list[MicroCall], calls_b: list[MicroCall], rng: Any) -> list[MicroCall]:

@@ -10,23 +10,20 @@ each step.
 
 from __future__ import annotations
 
-import json
-import re
 from dataclasses import dataclass, field
-from typing import Any
 
+from mhbp.actions.macro import parse_calls_json
 from mhbp.config.model import RunConfig
 from mhbp.engines import paths as _paths
 from mhbp.engines import similarity as _similarity
 from mhbp.engines.base import EngineContext
-from mhbp.engines.memory import DecisionInputs, DecisionRequest
+from mhbp.engines.memory import DecisionInputs, DecisionRequest, check_kind
 from mhbp.errors import ConfigError, GraphError
+from projections.base import check_sequence_rel
 from recorders.events import CandidatePath, DecisionMade, Event, MacroActionCreated, MicroCall, StateCreated
 
 NOT_FOUND = "no path (policy) was found - CANNOT DECIDE based on experience"
 """The thesis's own words (figs. 43, 44, 48) for a cycle without a path to follow."""
-
-_REL_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 
 @dataclass
@@ -51,12 +48,7 @@ class DecisionResult:
 def check_config(config: RunConfig) -> None:
     """Refuse decision settings the engine cannot work with, naming the field and a fix."""
     d = config.decision
-    rel = config.graph.sequence_rel
-    if not isinstance(rel, str) or not _REL_NAME.match(rel):
-        raise ConfigError(
-            f"graph.sequence_rel = {rel!r} is not a relationship type name",
-            hint="use letters, digits and '_' only, e.g. 'SEQUENCE' or 'SpecificSEQUENCE'",
-        )
+    check_sequence_rel(config.graph.sequence_rel, "run config")
     for name in ("max_hops", "max_paths", "max_similar_states", "state_perceptions"):
         value = getattr(d, name)
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
@@ -65,7 +57,6 @@ def check_config(config: RunConfig) -> None:
         value = getattr(d, name)
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0:
             raise ConfigError(f"decision.{name} = {value!r} must be a number >= 0")
-    from mhbp.engines.memory import check_kind
 
     check_kind(d.memory)
     if isinstance(d.max_perception_name_count, bool) or not isinstance(d.max_perception_name_count, int) \
@@ -185,7 +176,7 @@ class DecisionEngine:
                     "but the memory has no Action with that id",
                     hint="re-project the run's log (mhbp project) so every Action is in the graph",
                 )
-            calls = parse_calls(row["calls"], original)
+            calls = parse_calls_json(row["calls"], f"Action {original}: 'calls'", error=GraphError, strict=False)
             copy_id = self.ctx.ids.next()
             events.append(MacroActionCreated(
                 t_ns=now_ns, action_id=copy_id, engine=self.name, calls=calls, parents=(original,),
@@ -224,23 +215,3 @@ class DecisionEngine:
                 f"best path(policy)Value = {best!r} - CANNOT DECIDE based on experience"
             )
         return "the paths (policies) above the cost of doing nothing replay no macro-action - CANNOT DECIDE based on experience"
-
-
-def parse_calls(text: Any, action_id: int) -> tuple[MicroCall, ...]:
-    """An Action node's ``calls`` JSON (the fig. 15 list) as typed :class:`MicroCall`s."""
-    try:
-        items = json.loads(text) if isinstance(text, str) else None
-    except json.JSONDecodeError as exc:
-        raise GraphError(f"Action {action_id}: 'calls' is not valid JSON ({exc})") from None
-    if not isinstance(items, list):
-        raise GraphError(f"Action {action_id}: 'calls' must be a JSON list of micro-action calls, got {text!r:.80}")
-    calls = []
-    for i, item in enumerate(items):
-        if not isinstance(item, dict) or not isinstance(item.get("function"), str):
-            raise GraphError(f"Action {action_id}: call {i} has no 'function' name: {item!r:.80}")
-        params = item.get("params", {})
-        enabled = item.get("enabled", True)
-        if not isinstance(params, dict) or not isinstance(enabled, bool):
-            raise GraphError(f"Action {action_id}: call {i} needs an object 'params' and a boolean 'enabled'")
-        calls.append(MicroCall(function=item["function"], params=params, enabled=enabled))
-    return tuple(calls)

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from mhbp.engines.base import EngineContext
+from mhbp.errors import BodyError
 from mhbp.registry import Registry
 from recorders.events import FeedbackGiven, MicroActionExecuted
 
@@ -71,8 +72,6 @@ class UnderstandingEngine:
         have = set(getattr(body, "sites", ()) or ())
         missing = [s for s in getattr(self.task, "sites", ()) if s not in have]
         if body is not None and missing:
-            from mhbp.errors import BodyError
-
             raise BodyError(
                 f"the scripted tutor's task '{self.config.tutor.task}' needs site(s) {', '.join(missing)}, "
                 f"which body '{body.name}' does not have (sites: {', '.join(sorted(have)) or 'none'})",

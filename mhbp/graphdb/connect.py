@@ -1,8 +1,9 @@
-"""How mHBP reaches Neo4j: settings from the environment or the local server, and a driver.
+"""How mHBP reaches Neo4j: the settings to use (the environment's, else the local server's) and a
+connected driver.
 
 ``NEO4J_URI`` / ``NEO4J_USERNAME`` / ``NEO4J_PASSWORD`` / ``NEO4J_DATABASE`` select any Neo4j 5
-server (``neo4j+s://`` for Aura or a cluster). Without ``NEO4J_URI`` the local server managed by
-``mhbp db`` is used (see ``mhbp.neo4j_server``).
+server (``neo4j+s://`` for Aura or a cluster); see :mod:`mhbp.graphdb.settings`. Without
+``NEO4J_URI`` the local server managed by ``mhbp db`` is used (see :mod:`mhbp.graphdb.server`).
 
 A server that goes away is reported, not waited for: a connection attempt gives up after
 ``CONNECT_TIMEOUT_S``, a managed transaction (which retries transient errors and deadlocks
@@ -17,12 +18,14 @@ raised and reported in one line.
 
 from __future__ import annotations
 
-import os
-from dataclasses import dataclass
+import logging
 
 import neo4j
 
+from mhbp.cypher import load
 from mhbp.errors import ConfigError, Neo4jUnavailableError
+from mhbp.graphdb import server as neo4j_server
+from mhbp.graphdb.settings import Neo4jSettings, settings_from_env
 
 CONNECT_TIMEOUT_S = 5.0
 """Longest wait for one TCP/Bolt connection (the driver's ``connection_timeout``)."""
@@ -37,8 +40,6 @@ def quiet_driver_logs() -> None:
 
     A handler on the ``neo4j`` logger stops Python's last-resort printing; an application that
     configures logging still receives them through the root logger."""
-    import logging
-
     logger = logging.getLogger("neo4j")
     if not any(isinstance(h, logging.NullHandler) for h in logger.handlers):
         logger.addHandler(logging.NullHandler())
@@ -47,37 +48,11 @@ def quiet_driver_logs() -> None:
 BOLT_SCHEMES = ("bolt", "bolt+s", "bolt+ssc", "neo4j", "neo4j+s", "neo4j+ssc")
 
 
-@dataclass(frozen=True)
-class Neo4jSettings:
-    uri: str
-    username: str
-    password: str
-    database: str = "neo4j"
-
-    def __repr__(self) -> str:  # never show the password
-        return f"Neo4jSettings(uri={self.uri!r}, username={self.username!r}, database={self.database!r})"
-
-
-def settings_from_env() -> Neo4jSettings | None:
-    """Settings from ``NEO4J_*`` variables, or None when ``NEO4J_URI`` is not set."""
-    uri = os.environ.get("NEO4J_URI")
-    if not uri:
-        return None
-    return Neo4jSettings(
-        uri=uri,
-        username=os.environ.get("NEO4J_USERNAME", "neo4j"),
-        password=os.environ.get("NEO4J_PASSWORD", ""),
-        database=os.environ.get("NEO4J_DATABASE", "neo4j"),
-    )
-
-
 def resolve_settings(start_local: bool = True) -> Neo4jSettings:
     """Environment settings if given, else the local server's (started when ``start_local``)."""
     env = settings_from_env()
     if env is not None:
         return env
-    from mhbp.graphdb import server as neo4j_server
-
     return neo4j_server.local_settings(start=start_local)
 
 
@@ -100,8 +75,6 @@ def open_driver(settings: Neo4jSettings) -> neo4j.Driver:
         raise ConfigError(f"NEO4J_URI {settings.uri!r} is not usable: {' '.join(str(exc).split())}") from None
     try:
         driver.verify_connectivity()
-        from mhbp.cypher import load
-
         driver.execute_query(load("db_ping"), database_=settings.database)
     except neo4j.exceptions.AuthError:
         driver.close()

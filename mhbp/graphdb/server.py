@@ -29,12 +29,13 @@ from pathlib import Path
 
 import neo4j
 
+from mhbp.cypher import load
 from mhbp.graphdb import cds as _neo4j_cds
 from mhbp.graphdb.conf import DEFAULT_BOLT_PORT, DEFAULT_HTTP_PORT, ServerConfig, write_conf
 from mhbp.graphdb.install import APOC_VERSION, NEO4J_VERSION, Install, ensure_installed, find_java
 from mhbp.graphdb.proc import is_server, last_error, port_answers, port_in_use, terminate
 from mhbp.errors import ServerError
-from mhbp.graphdb.connect import Neo4jSettings
+from mhbp.graphdb.settings import Neo4jSettings
 
 USERNAME = "neo4j"
 STOP_TIMEOUT_S = 120.0  # a first stop also writes the class archive (see _neo4j_cds)
@@ -284,10 +285,8 @@ def server_status(cfg: ServerConfig | None = None) -> ServerStatus:
 
 
 def _versions(uri: str, password: str) -> tuple[str | None, str | None]:
-    from mhbp.cypher import load
-    from mhbp.graphdb.connect import open_driver
-
-    driver = open_driver(Neo4jSettings(uri=uri, username=USERNAME, password=password))
+    # a plain driver, as for the readiness check: the server answered Bolt with this password already
+    driver = neo4j.GraphDatabase.driver(uri, auth=(USERNAME, password))
     try:
         records, _, _ = driver.execute_query(load("db_components"), database_="system")
         version = ", ".join(f"{r['name']} {'/'.join(r['versions'])} {r['edition']}" for r in records)

@@ -25,15 +25,22 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from mhbp.body import load_body
 from mhbp.config.engine_tables import upgrade_header_config
+from mhbp.config.experiments import list_experiments
+from mhbp.config.schema import config_from_dict
 from mhbp.errors import LogError, ReplayMismatchError, did_you_mean
+from mhbp.graphdb.connect import driver_or_open
+from mhbp.paths import LOGS_DIR
 from mhbp.replay.compare import Difference
 from mhbp.replay.sink import CheckingSink, Diverged, check
 from mhbp.run.header import derived_run_id, make_header
 from mhbp.run.inputs import LogInputSource
+from mhbp.run.options import override
 from mhbp.run.session import MemoryFactory, Session, graph_memory
 from recorders.events import Event, RunEnded, RunStarted
-from recorders.reader import LogStatus
+from recorders.reader import LogStatus, open_log
+from recorders.versions import version_mismatches
 
 SCRATCH_PREFIX = "replay-"
 
@@ -72,15 +79,12 @@ def scratch_run_id(run_id: str) -> str:
 
 def resolve_log(target: str) -> Path:
     """``experiment-08`` → the shipped ``data/logs/experiment-08.mcap``; anything else is a path."""
-    from mhbp.paths import LOGS_DIR
-
     path = Path(target)
     if path.exists() or path.suffix == ".mcap" or "/" in target:
         return path
     shipped = LOGS_DIR / f"{target}.mcap"
     if shipped.exists():
         return shipped
-    from mhbp.config.experiments import list_experiments
 
     names = [info.name for info in list_experiments()]
     if target in names:
@@ -97,10 +101,6 @@ def resolve_log(target: str) -> Path:
 def preflight(header: RunStarted, where: str) -> tuple[Any, Any]:
     """The run config and loaded body of ``header``, or :class:`ReplayMismatchError` when the
     package versions or the body differ from the recording's (checked before any replay)."""
-    from mhbp.body import load_body
-    from mhbp.config.experiments import config_from_dict
-    from recorders.versions import version_mismatches
-
     mismatches = version_mismatches(dict(header.versions))
     if mismatches:
         raise ReplayMismatchError(
@@ -137,15 +137,11 @@ def replay(
     ``memory`` builds what it remembers into (default: the scratch graph);
     ``backend`` chooses the engines' episode memory (``inproc`` or ``neo4j``; default the config's,
     which a header never names: both give the same events)."""
-    from recorders.reader import open_log
-
     path = Path(path)
     reader = open_log(path)
     header, status = reader.header, reader.status()
     config, body = preflight(header, str(path))
     if backend is not None:
-        from mhbp.run.options import override
-
         config = override(config, memory=backend)
     logged = list(reader.events())
     result = ReplayResult(path, header, status, len(logged), 1, None, [header])
@@ -163,8 +159,6 @@ def replay(
         notes.append(f"the recording ended with {ended.reason!r}; replaying up to the event before it")
     elif ended is not None and ended.reason == "interrupted":
         notes.append(f"the recording was interrupted at t={ended.t_ns / 1e9:.3f} s; replaying up to there")
-
-    from mhbp.graphdb.connect import driver_or_open
 
     driver, database, own_driver = driver_or_open(driver, database)
     wall0 = time.perf_counter()

@@ -10,11 +10,18 @@ Engine's path queries grow with the graph, so later, more capable experiments ge
 
 from __future__ import annotations
 
+import hashlib
+import json
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
 from mhbp.errors import ConfigError, did_you_mean
+from mhbp.graphdb.connect import driver_or_open
+from mhbp.paths import DATA_DIR, LOGS_DIR
+from mhbp.run.record import record, resolve_config
+from projections.fingerprint import graph_drop, graph_fingerprint, graph_stats
+from recorders.reader import open_log
 
 SEED = 1
 """The seed of every shipped log."""
@@ -42,25 +49,16 @@ SHIPPED: dict[str, float] = {
 
 
 def shipped_path(name: str, out_dir: Path | None = None) -> Path:
-    from mhbp.paths import LOGS_DIR
-
     return (out_dir if out_dir is not None else LOGS_DIR) / f"{name}.mcap"
 
 
 def golden_path(name: str, out_dir: Path | None = None) -> Path:
     """``data/golden/<experiment>.json``: the expected dump paired with a shipped log."""
-    from mhbp.paths import DATA_DIR
-
     return (out_dir if out_dir is not None else DATA_DIR / "golden") / f"{name}.json"
 
 
 def golden_record(driver: Any, database: str, run_id: str, log: Path) -> dict[str, Any]:
     """What a shipped log must project to: its bytes' hash, event count, graph fingerprint and counts."""
-    import hashlib
-
-    from projections.fingerprint import graph_fingerprint, graph_stats
-    from recorders.reader import open_log
-
     labels, types = graph_stats(driver, database, run_id)
     return {
         "log": log.name,
@@ -74,8 +72,6 @@ def golden_record(driver: Any, database: str, run_id: str, log: Path) -> dict[st
 
 def write_golden(record: dict[str, Any], path: Path) -> None:
     """Write a golden record as stable, sorted JSON (temp file, then rename)."""
-    import json
-
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(record, indent=2, sort_keys=True) + "\n", encoding="utf-8")
@@ -105,13 +101,9 @@ def ship(
 ) -> Iterator[str]:
     """Record the selected shipped logs; yields one line per log. The live graph of each
     recording is dropped afterwards (the shipped logs are the record, not the shared database)."""
-    from mhbp.run.record import record, resolve_config
-    from projections.fingerprint import graph_drop
-
     names = select(only)
     if out_dir is not None and not Path(out_dir).is_dir():
         raise ConfigError(f"--out-dir {out_dir} is not a folder", hint="create it first")
-    from mhbp.graphdb.connect import driver_or_open
 
     driver, database, own = driver_or_open(driver, database)
     try:

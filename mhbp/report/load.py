@@ -8,7 +8,9 @@ from pathlib import Path
 import polars as pl
 
 from mhbp.report.figures import RunTables
+from mhbp.config.experiments import load_config
 from mhbp.config.model import RunConfig
+from mhbp.config.schema import config_from_dict
 from mhbp.errors import ConfigError, LogError, MhbpError
 from projections.project import project_log
 from projections.tables import TableProjector
@@ -65,8 +67,6 @@ def _thesis_result(config: RunConfig) -> str:
     """The header's thesis result; for an older header without one, the shipped experiment's."""
     if config.thesis_result:
         return config.thesis_result
-    from mhbp.config.experiments import load_config
-
     try:
         return load_config(config.experiment).thesis_result
     except ConfigError:
@@ -84,7 +84,7 @@ def read_run(folder: Path, run_id: str) -> RunTables:
         data = json.loads(head["config"])
     except (TypeError, json.JSONDecodeError) as exc:
         raise ConfigError(f"{where} is not valid JSON: {exc}") from None
-    config = RunConfig.from_dict(data, where=where)
+    config = config_from_dict(data, where=where)
     decisions = _table(folder, "decisions", run_id, _DECISION_COLUMNS)
     feedback = _table(folder, "feedback", run_id, _FEEDBACK_COLUMNS)
     micro = _table(folder, "micro_actions", run_id, _MICRO_COLUMNS)
@@ -92,7 +92,7 @@ def read_run(folder: Path, run_id: str) -> RunTables:
     if end_ns is None:
         end_ns = max((int(f["t_ns"].max()) for f in (decisions, feedback, micro) if f.height), default=0)
     if not config.thesis_result:
-        config = RunConfig.from_dict({**config.to_dict(), "thesis_result": _thesis_result(config)}, where=where)
+        config = config_from_dict({**config.to_dict(), "thesis_result": _thesis_result(config)}, where=where)
     return RunTables(
         run_id=run_id,
         experiment=str(head["experiment"]),

@@ -7,8 +7,10 @@ from pathlib import Path
 
 import numpy as np
 import polars as pl
+from matplotlib import colormaps
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from mhbp.report.figures import OUTCOMES, RunFigures, RunTables
 
@@ -28,8 +30,6 @@ _PNG_META = {"Software": None}
 
 
 def _colours(n: int) -> list[tuple[float, float, float, float]]:
-    from matplotlib import colormaps
-
     cmap = colormaps["tab20" if n > 10 else "tab10"]
     return [cmap(i % cmap.N) for i in range(n)]
 
@@ -111,8 +111,6 @@ def outcome_mix(figs: Sequence[RunFigures], labels: Sequence[str], path: Path) -
 def per_cycle(runs: Sequence[RunTables], labels: Sequence[str], path: Path, *, column: str,
               title: str, ylabel: str, threshold: float | None = None, integer: bool = False) -> None:
     """Small multiples, one panel per run: a per-cycle decision column against the cycle number."""
-    from matplotlib.ticker import MaxNLocator
-
     cols = min(3, max(1, len(runs)))
     rows = -(-len(runs) // cols)
     fig = Figure(figsize=(max(6.0, 4.2 * cols), max(4.0, 2.8 * rows + 0.8)), dpi=100, layout="constrained")

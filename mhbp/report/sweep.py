@@ -69,6 +69,7 @@ def _text(value: Any) -> str:
 
 def is_sweep(path: Path) -> bool:
     """A folder written by ``mhbp sweep`` (it has ``sweep.json``)."""
+    # deferred: mhbp.sweep pulls in the recorder and MuJoCo, and bands matplotlib: only for a sweep report
     from mhbp.sweep.manifest import MANIFEST
 
     return Path(path).is_dir() and (Path(path) / MANIFEST).is_file()
@@ -89,6 +90,7 @@ def _tables_current(tables: Path, run_id: str) -> bool:
 
 def _load(folder: Path) -> tuple[list[dict[str, Any]], int]:
     """The finished tasks of one sweep folder (tables brought up to date) and how many failed."""
+    # deferred: mhbp.sweep pulls in the recorder and MuJoCo, and bands matplotlib: only for a sweep report
     from mhbp.sweep import manifest as mf
     from mhbp.sweep.project import TABLES, project_tables
 
@@ -199,6 +201,7 @@ def render_aggregate_csv(groups: Sequence[Group]) -> str:
 
 def write_sweep_report(folders: Sequence[Path], out_dir: Path, *, resamples: int = agg.RESAMPLES) -> SweepReport:
     """Aggregate the sweep folders and write the report files into ``out_dir``."""
+    # deferred: mhbp.sweep pulls in the recorder and MuJoCo, and bands matplotlib: only for a sweep report
     from mhbp.report import bands
 
     existing = next(p for p in (out_dir, *out_dir.parents) if p.exists())

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
 from mhbp.config.model import RunConfig
+from mhbp.engines.memory import open_memory
 from mhbp.graphdb.read import GraphReader
 from mhbp.ids import IdCounter
 from mhbp.run.engine_set import build_engines
@@ -112,8 +113,6 @@ class Agent:
         self.projector = projector
         self.graph = graph
         if memory is None:
-            from mhbp.engines.memory import open_memory
-
             memory = open_memory(config.decision.memory, window=config.decision.state_perceptions,
                                  graph=graph, sync=projector.flush)
         self.memory = memory

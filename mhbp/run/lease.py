@@ -23,6 +23,8 @@ import threading
 from pathlib import Path
 from typing import Any
 
+import neo4j
+
 from mhbp.cypher import load
 from mhbp.errors import RunLeaseError
 
@@ -75,8 +77,6 @@ class RunLease:
 
     def acquire(self) -> None:
         """Take the lease, or raise :class:`RunLeaseError` naming the live holder."""
-        import neo4j
-
         try:
             self.driver.execute_query(load("lease_schema"), database_=self.database)
         except neo4j.exceptions.ClientError as exc:  # a concurrent creation of the same constraint

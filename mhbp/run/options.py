@@ -9,6 +9,7 @@ from pathlib import Path
 from mhbp.config.experiments import load_config
 from mhbp.config.fields import field_ranges
 from mhbp.config.model import RunConfig, RunSection
+from mhbp.engines.memory import check_kind
 from mhbp.errors import ConfigError, LogError, did_you_mean
 from mhbp.ids import run_id_problem
 
@@ -46,8 +47,6 @@ def override(config: RunConfig, *, sim_seconds: float | None = None, tutor: str 
     if body is not None:
         config = dataclasses.replace(config, body=dataclasses.replace(config.body, path=str(body)))
     if memory is not None:
-        from mhbp.engines.memory import check_kind
-
         check_kind(memory, "--memory")
         config = dataclasses.replace(config, decision=dataclasses.replace(config.decision, memory=memory))
     if config.tutor.kind not in TUTOR_KINDS:

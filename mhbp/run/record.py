@@ -35,6 +35,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import neo4j
+
 from mhbp.body import load_body
 from mhbp.config.engine_tables import complete as complete_engine_settings
 from mhbp.config.model import RunConfig
@@ -47,6 +49,8 @@ from mhbp.run.pacing import Pacer
 from mhbp.run.session import Memory, MemoryFactory, Session, graph_memory, live_graph_memory, no_graph_memory
 from mhbp.run.stats import AgentStats
 from mhbp.run.tutor import TutorServer
+from projections.graph import GraphProjector
+from projections.project import project_log
 from recorders.events import Event, RunEnded, RunStarted
 from recorders.writer import LogWriter
 
@@ -170,9 +174,6 @@ def record(
             raise graph_failure  # the log is complete and has its name: one line, non-zero exit
         graph_seconds = 0.0
         if graph == "after":
-            from projections.graph import GraphProjector
-            from projections.project import project_log
-
             start = time.perf_counter()
             project_log(out, {"graph": GraphProjector(driver, database=database)})
             graph_seconds = time.perf_counter() - start
@@ -221,7 +222,6 @@ def _io_failure(exc: BaseException, partial: Path, writer: LogWriter) -> MhbpErr
             f"the disk is full: the recording stopped at event {writer.count}; the partial log is kept as {partial}",
             hint=f"free some space, then 'mhbp log recover {partial} OUT' completes what it holds",
         )
-    import neo4j
 
     if isinstance(exc, GraphError):
         text, hint = exc.message, exc.hint

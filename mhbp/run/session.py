@@ -30,12 +30,14 @@ from typing import Any, Protocol
 
 from mhbp.body.controller import Controller
 from mhbp.config.model import RunConfig
+from mhbp.errors import ConfigError
 from mhbp.graphdb.read import GraphReader
 from mhbp.ids import IdCounter
 from mhbp.run.agent import Agent, EventSink, LiveProjector
 from mhbp.run.inputs import InputSource
 from mhbp.run.stats import AgentStats
 from projections.graph import GraphProjector
+from projections.live import LiveGraph
 from projections.project import RenamingProjector
 from recorders.events import Event, RunEnded, RunStarted
 
@@ -80,8 +82,6 @@ def graph_memory(driver: Any, database: str, run_id: str, *, key: str | None = N
 def live_graph_memory(driver: Any, database: str, run_id: str) -> Memory:
     """The Neo4j graph of a recording, fed behind its log by a background thread
     (:class:`~projections.live.LiveGraph`; bind the log with ``memory.projector.attach(writer)``)."""
-    from projections.live import LiveGraph
-
     inner = GraphProjector(driver, database=database)
     inner.drop(run_id)
     return Memory(LiveGraph(inner), GraphReader(driver, database, run_id), lambda: inner.drop(run_id))
@@ -121,8 +121,6 @@ class _NoGraphReader:
         self._mode = mode
 
     def query(self, name: str, **params: Any) -> list[dict[str, Any]]:
-        from mhbp.errors import ConfigError
-
         raise ConfigError(
             f"an engine read the graph (query '{name}') but this recording builds it {self._mode!r}, not live",
             hint="record with --graph live, or with a memory that does not read Neo4j",

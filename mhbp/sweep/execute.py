@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import mhbp
 from mhbp.errors import MhbpError
 from mhbp.sweep.worker import TaskOutcome, TaskSpec, run_task
 
@@ -41,8 +42,6 @@ class RayInfo:
 
 
 def _package_root() -> str:
-    import mhbp
-
     return str(Path(mhbp.__file__).resolve().parent.parent)
 
 
@@ -87,6 +86,7 @@ def ray_session(workers: int, address: str | None = None) -> Iterator[RayInfo]:
     try:
         if address is None:
             with _environment(_local_environment()):
+                # deferred: Ray is heavy and reads its environment when imported: only a running sweep loads it
                 import ray
 
                 if ray.is_initialized():
@@ -98,6 +98,7 @@ def ray_session(workers: int, address: str | None = None) -> Iterator[RayInfo]:
                 )
         else:
             with _environment({"RAY_USAGE_STATS_ENABLED": os.environ.get("RAY_USAGE_STATS_ENABLED", "0")}):
+                # deferred: Ray is heavy and reads its environment when imported: only a running sweep loads it
                 import ray
 
                 ray.init(address=address, log_to_driver=False, logging_level=logging.ERROR, namespace="mhbp-sweep")
@@ -123,6 +124,7 @@ class TaskRunner:
     """Submits task specs to Ray (at most ``slots`` in flight) and hands back their outcomes."""
 
     def __init__(self, slots: int) -> None:
+        # deferred: Ray is heavy and reads its environment when imported: only a running sweep loads it
         import ray
 
         self._ray = ray

@@ -19,8 +19,12 @@ from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
 
+from mhbp.config.experiments import config_diff
 from mhbp.errors import LogError, MhbpError
+from mhbp.run.header import make_header
 from mhbp.sweep.tasks import SweepPlan, SweepTask
+from recorders.reader import open_log
+from recorders.versions import current_versions
 
 FORMAT = "mhbp-sweep/1"
 MANIFEST = "sweep.json"
@@ -70,16 +74,12 @@ def plan_id(plan: SweepPlan) -> str:
 
 def expected_header(plan: SweepPlan, task: SweepTask) -> Any:
     """The run header ``mhbp record`` writes for this task (the resume check compares with it)."""
-    from mhbp.run.header import make_header
-
     body = SimpleNamespace(name=plan.body_name, sha256=plan.body_sha256)
     return make_header(task.config, task.seed, body, task.run_id)
 
 
 def task_entry(plan: SweepPlan, task: SweepTask) -> dict[str, Any]:
     """A task's row in ``sweep.json`` before it ran."""
-    from mhbp.config.experiments import config_diff
-
     return {
         "index": task.index,
         "run_id": task.run_id,
@@ -99,8 +99,6 @@ def task_entry(plan: SweepPlan, task: SweepTask) -> dict[str, Any]:
 
 def new_manifest(plan: SweepPlan, *, workers: int, address: str | None) -> dict[str, Any]:
     """The whole ``sweep.json`` document for ``plan``, every task pending."""
-    from recorders.versions import current_versions
-
     return {
         "format": FORMAT,
         "plan": plan_id(plan),
@@ -138,8 +136,6 @@ def load(out_dir: Path) -> dict[str, Any]:
 
 def reusable(path: Path, header: Any) -> str | None:
     """None when ``path`` is a complete log of a completed run with exactly ``header``; else why not."""
-    from recorders.reader import open_log
-
     if not path.exists():
         return "no log"
     try:

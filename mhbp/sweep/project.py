@@ -12,7 +12,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from mhbp.graphdb.connect import open_driver, resolve_settings
 from mhbp.sweep import manifest as mf
+from projections.graph import GraphProjector
+from projections.project import project_log
+from projections.tables import TableProjector
 
 TABLES = "tables"
 
@@ -41,15 +45,10 @@ def project_sweep(
     echo: Callable[[str], None] = print,
 ) -> ProjectSummary:
     """Project the sweep's finished logs; returns how much was done."""
-    from projections.project import project_log
-    from projections.tables import TableProjector
-
     out_dir = Path(out_dir)
     logs = done_logs(out_dir, mf.load(out_dir))
     driver = database = None
     if neo4j:
-        from mhbp.graphdb.connect import open_driver, resolve_settings
-
         settings = resolve_settings()
         driver, database = open_driver(settings), settings.database
     try:
@@ -60,8 +59,6 @@ def project_sweep(
             for path in logs:
                 projectors: dict[str, Any] = {}
                 if driver is not None:
-                    from projections.graph import GraphProjector
-
                     projectors["graph"] = GraphProjector(driver, database, batch_size=batch_size)
                 if tables:
                     projectors["tables"] = TableProjector(out_dir / TABLES)
@@ -86,6 +83,7 @@ def project_tables(out_dir: Path, progress: bool = False) -> ProjectSummary:
 def _bar(enabled: bool, total: int) -> Any:
     if not enabled or total == 0:
         return None
+    # deferred: rich only when a progress bar is asked for
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 

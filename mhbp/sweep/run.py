@@ -23,6 +23,7 @@ from mhbp.sweep import manifest as mf
 from mhbp.sweep.execute import RayInfo, SweepError, TaskRunner, ray_session
 from mhbp.sweep.tasks import SweepPlan
 from mhbp.sweep.worker import TaskOutcome, TaskSpec
+from recorders.versions import current_versions
 
 
 class SweepFailed(MhbpError):
@@ -60,8 +61,6 @@ class SweepResult:
 
 def specs_for(plan: SweepPlan, indices: Sequence[int]) -> list[TaskSpec]:
     """The worker specs of the plan's tasks at ``indices``."""
-    from recorders.versions import current_versions
-
     versions = current_versions()
     return [
         TaskSpec(index=t.index, run_id=t.run_id, seed=t.seed, config=t.config.to_dict(), versions=versions)
@@ -76,6 +75,7 @@ class _Progress:
         self._echo = echo
         self._bar = None
         if enabled:
+            # deferred: rich only when a progress bar is asked for
             from rich.console import Console
             from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 

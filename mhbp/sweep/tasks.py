@@ -12,8 +12,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from mhbp.body import load_body
+from mhbp.config import overrides
 from mhbp.config.model import RunConfig
 from mhbp.errors import ConfigError
+from mhbp.run.header import run_id_for
+from mhbp.run.options import resolve_config
 
 MAX_TASKS = 100_000
 
@@ -87,11 +91,6 @@ def plan_sweep(
     body: str | None = None,
 ) -> SweepPlan:
     """Resolve ``target`` with the overrides, parse ``--set`` options and expand every task."""
-    from mhbp.body import load_body
-    from mhbp.config import overrides
-    from mhbp.run.header import run_id_for
-    from mhbp.run.options import resolve_config
-
     base = resolve_config(target, sim_seconds=sim_seconds, tutor=tutor, body=body)
     if not seeds:
         raise ConfigError("--seeds names no seed", hint="e.g. --seeds 0-9")

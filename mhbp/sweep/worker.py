@@ -21,6 +21,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from mhbp.errors import MhbpError
+
 
 @dataclass(frozen=True)
 class TaskSpec:
@@ -55,8 +57,6 @@ class TaskOutcome:
 
 def _one_line(exc: BaseException) -> str:
     text = " ".join(str(exc).split())
-    from mhbp.errors import MhbpError
-
     return text if isinstance(exc, MhbpError) else f"{type(exc).__name__}: {text}"
 
 
@@ -85,7 +85,8 @@ def _cancel_flag() -> Iterator[Callable[[], bool]]:
 
 def run_task(spec: TaskSpec, scratch: str | None = None) -> TaskOutcome:
     """Record ``spec`` and return its log; an error becomes a ``failed`` outcome, never an exception."""
-    from mhbp.config.model import RunConfig
+    # deferred: runs in a Ray worker: the recorder and MuJoCo load there, not in the driver
+    from mhbp.config.schema import config_from_dict
     from mhbp.run.options import partial_path
     from mhbp.run.record import record
     from recorders.versions import current_versions
@@ -110,7 +111,7 @@ def run_task(spec: TaskSpec, scratch: str | None = None) -> TaskOutcome:
                     differ = sorted(k for k in set(mine) | set(spec.versions) if mine.get(k) != spec.versions.get(k))
                     detail = ", ".join(f"{k} {mine.get(k, 'missing')} here, {spec.versions.get(k, 'missing')} on the client" for k in differ)
                     return outcome("failed", f"worker {socket.gethostname()} has other versions ({detail}); install the client's pinned versions (constraints.txt)")
-                config = RunConfig.from_dict(spec.config, where=f"task {spec.run_id}: config")
+                config = config_from_dict(spec.config, where=f"task {spec.run_id}: config")
                 if cancelled():
                     return outcome("interrupted", "cancelled before it started")
                 result = record(config, spec.seed, out=out, handle_sigint=False, stop=cancelled)

@@ -43,6 +43,7 @@ from recorders.events import (
     RunEnded,
     RunStarted,
 )
+from mhbp.view.overlay import describe_action
 
 SCENE_EVERY_S = 5.0
 MIN_FPS = 30.0
@@ -108,8 +109,6 @@ class EventMessages:
         if isinstance(event, RunStarted):
             out.append(("/mhbp/log", ("info", f"run {event.run_id}: experiment {event.experiment}, seed {event.seed}, body {event.body_name}")))
         elif isinstance(event, MacroActionCreated):
-            from mhbp.view.overlay import describe_action
-
             out.append(("/mhbp/log", ("info", f"{event.engine} made macro-action {describe_action(event)}")))
         elif isinstance(event, MicroActionExecuted) and event.pain:
             out.append(("/mhbp/log", ("warning", f"pain: {event.function} {event.joint} commanded {event.commanded:+.3f}, "
@@ -144,9 +143,9 @@ class Topics:
     """The run's Foxglove channels in one SDK context (an MCAP file or a live server is its sink)."""
 
     def __init__(self, context: Any, model: mujoco.MjModel) -> None:
+        # deferred: the foxglove SDK (also what view.scene imports) only for an export or a live view
         import foxglove
         from foxglove.channels import FrameTransformsChannel, LogChannel, SceneUpdateChannel
-
         from mhbp.view.scene import frame_names
 
         self.model = model
@@ -165,6 +164,7 @@ class Topics:
 
     def pose(self, data: mujoco.MjData, t_ns: int) -> None:
         """Publish every body's pose (``data`` with kinematics computed); the scene too when it is due."""
+        # deferred: the foxglove SDK only for an export or a live view
         from mhbp.view.scene import scene_update, transforms
 
         if t_ns >= self._scene_due:
@@ -173,8 +173,10 @@ class Topics:
         self.tf.log(transforms(self.model, data, t_ns, self.names), log_time=t_ns)
 
     def event(self, event: Event) -> None:
+        # deferred: the foxglove SDK only for an export or a live view
         from foxglove import messages as fm
 
+        # deferred: the foxglove SDK only for an export or a live view
         from mhbp.view.scene import timestamp
 
         for topic, payload in self.messages.of(event):
@@ -206,8 +208,10 @@ def export_foxglove(
     on_frame: Callable[[int], None] | None = None,
 ) -> ExportResult:
     """Write ``resim`` (frames at ≥ 30 Hz) and its events to the MCAP ``out``, atomically."""
+    # deferred: the foxglove SDK only for an export or a live view
     import foxglove
 
+    # deferred: the foxglove SDK only for an export or a live view
     from mhbp.view.frames import pose_data
 
     if resim.clock.fps / resim.clock.speed < MIN_FPS:

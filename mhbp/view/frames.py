@@ -22,8 +22,12 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from mhbp.body import load_body
+from mhbp.body.controller import Controller
 from mhbp.errors import ReplayMismatchError, ViewError
+from mhbp.replay.run import preflight, replay
 from recorders.events import Event, RunEnded, RunStarted
+from recorders.reader import open_log
 
 NS = 1_000_000_000
 
@@ -130,8 +134,6 @@ def run_length_ns(header: RunStarted, events: list[Event]) -> int:
 
 def initial_qpos(body: Any, config: Any) -> np.ndarray:
     """The body's pose before the first physics step of a run (keyframe ``default`` or ``qpos0``)."""
-    from mhbp.body.controller import Controller
-
     controller = Controller(body, config)
     return np.array(controller.body.data.qpos)
 
@@ -152,10 +154,6 @@ def resimulate(
 
     Raises :class:`ReplayMismatchError` when the log does not replay (other package versions or
     body, or a divergence: then the motion would not be the recorded one)."""
-    from mhbp.body import load_body
-    from mhbp.replay.run import preflight, replay
-    from recorders.reader import open_log
-
     path = Path(path)
     reader = open_log(path)
     header = reader.header

@@ -8,6 +8,7 @@ a plot of the rewards (each one, and the running sum), a plot of the Decision En
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 from mhbp.paths import DATA_DIR
@@ -17,6 +18,7 @@ LAYOUT_PATH = DATA_DIR / "foxglove-layout.json"
 
 def layout_json() -> str:
     """The layout as the JSON text Foxglove imports (stable: same text every time)."""
+    # deferred: the foxglove SDK only when a layout is written
     import foxglove.layouts as fl
 
     three_d = fl.ThreeDeePanel(
@@ -50,7 +52,6 @@ def layout_json() -> str:
             fl.SplitItem(content=rewards), fl.SplitItem(content=decisions), fl.SplitItem(content=log),
         ])),
     ]))
-    import json
 
     return json.dumps(json.loads(layout.to_json()), indent=2, ensure_ascii=False) + "\n"
 

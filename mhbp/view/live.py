@@ -21,6 +21,7 @@ import numpy as np
 
 from mhbp.errors import ViewError
 from recorders.events import Event
+from mhbp.view.foxglove import Topics
 
 HOST = "127.0.0.1"
 DEFAULT_PORT = 8765
@@ -30,9 +31,8 @@ class LiveView:
     """Serves a run's Foxglove topics on ``ws://127.0.0.1:port`` while it records (``port`` 0: any free port)."""
 
     def __init__(self, model: mujoco.MjModel, *, port: int = DEFAULT_PORT, fps: float = 30.0, name: str = "mhbp") -> None:
+        # deferred: the foxglove SDK only for a live view
         import foxglove
-
-        from mhbp.view.foxglove import Topics
 
         if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
             raise ViewError(f"--foxglove-port {port!r} is not a TCP port", hint="use 1024-65535, or 0 for any free port")

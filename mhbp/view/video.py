@@ -19,13 +19,15 @@ import re
 import subprocess
 import tempfile
 from collections.abc import Callable
+from fractions import Fraction
 from dataclasses import dataclass
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
-from mhbp.errors import ViewError
+from mhbp.body.render import OffscreenRenderer
+from mhbp.errors import ViewError, did_you_mean
 from mhbp.view.frames import Resim, pose_data
 from mhbp.view.overlay import OverlayTrack
 
@@ -51,8 +53,6 @@ def parse_size(text: str, *, even: bool = True) -> tuple[int, int]:
 
 def check_camera(model: mujoco.MjModel, camera: str) -> str:
     """``free`` or the name of one of the model's cameras, else :class:`ViewError`."""
-    from mhbp.errors import did_you_mean
-
     if camera == FREE_CAMERA:
         return camera
     names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_CAMERA, c) or "" for c in range(model.ncam)]
@@ -77,6 +77,7 @@ class Encoder:
     """ffmpeg fed raw RGB frames on stdin; :meth:`finish` renames the result into place."""
 
     def __init__(self, out: Path, size: tuple[int, int], fps: float, *, gif: bool = False) -> None:
+        # deferred: the ffmpeg binary package only when a video is written
         import imageio_ffmpeg
 
         self.out, self.size, self.gif = Path(out), size, gif
@@ -155,8 +156,6 @@ class Encoder:
 
 
 def _rate(fps: float) -> str:
-    from fractions import Fraction
-
     return str(Fraction(fps).limit_denominator(1001))
 
 
@@ -193,8 +192,6 @@ def font_scale_for(height: int) -> int:
 
 def frame_pictures(resim: Resim, size: tuple[int, int], camera: str = FREE_CAMERA, *, overlay: bool = True):
     """Yield ``(k, rgb)`` for every frame of ``resim``: the pose rendered offscreen, with the overlay."""
-    from mhbp.body.render import OffscreenRenderer
-
     model = resim.body.model
     check_camera(model, camera)
     width, height = size

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from mhbp.actions.macro import direction_of, load_calls, parse_calls, render_source, to_json_value
+from mhbp.actions.macro import direction_of, load_calls, parse_calls, to_json_value
+from mhbp.actions.source import render_source
 from mhbp.errors import MicroActionError
 from recorders.events import MicroCall
 

@@ -30,9 +30,7 @@ def test_info_lists_the_26_joints_with_ranges() -> None:
 
 def test_info_of_a_missing_body_is_one_clear_error(tmp_path: Path) -> None:
     result = invoke("info", "--body", str(tmp_path / "x.xml"), app=body_app)
-    assert result.code != 0
-    assert isinstance(result.exception, BodyError)
-    assert "not found" in str(result.exception)
+    assert result.code == BodyError.exit_code and "not found" in result.one_error_line()
 
 
 def _read_png(path: Path) -> np.ndarray:
@@ -59,7 +57,7 @@ def test_render_writes_a_picture_of_the_body(tmp_path: Path) -> None:
 def test_render_refuses_a_picture_larger_than_the_buffer(tmp_path: Path) -> None:
     out = tmp_path / "big.png"
     result = invoke("render", "-o", str(out), "--width", "5000", "--height", "100", app=body_app)
-    assert isinstance(result.exception, BodyError)
+    assert result.code == BodyError.exit_code and result.one_error_line().startswith("error: ")
     assert not out.exists()
 
 
@@ -79,8 +77,8 @@ def test_source_of_bad_json_is_refused(tmp_path: Path) -> None:
     path = tmp_path / "macro.json"
     path.write_text(json.dumps([{"function": "function_0002", "params": {"motor": "RArmEly", "position": "x"}}]))
     result = invoke("source", str(path), app=body_app)
-    assert isinstance(result.exception, MicroActionError)
-    assert result.output == ""
+    assert result.code == MicroActionError.exit_code and result.one_error_line().startswith("error: ")
+    assert result.out == ""
 
 
 @pytest.mark.parametrize("command", [["--help"], ["info", "--help"], ["render", "--help"], ["source", "--help"]])
@@ -124,5 +122,5 @@ def test_render_with_a_bad_macro_writes_nothing(tmp_path: Path) -> None:
     macro.write_text(json.dumps([{"function": "function_0002", "params": {"motor": "RArmShoulder", "position": 1}}]))
     out = tmp_path / "pose.png"
     result = invoke("render", "-o", str(out), "--macro", str(macro), app=body_app)
-    assert isinstance(result.exception, MicroActionError) and "RArmShoulder" in str(result.exception)
+    assert result.code == MicroActionError.exit_code and "RArmShoulder" in result.one_error_line()
     assert not out.exists()

@@ -7,7 +7,8 @@ from pathlib import Path
 import pytest
 
 from mhbp.errors import ConfigError
-from mhbp.config.experiments import config_from_dict, load_config
+from mhbp.config.experiments import load_config
+from mhbp.config.schema import config_from_dict
 
 
 def write(tmp_path: Path, name: str, text: str) -> Path:

@@ -9,7 +9,8 @@ from pathlib import Path
 import pytest
 
 from mhbp.config import schema
-from mhbp.config.experiments import config_from_dict, load_config
+from mhbp.config.experiments import load_config
+from mhbp.config.schema import config_from_dict
 from mhbp.config.fields import Range, dataclass_types, field_ranges
 from mhbp.config.model import RunConfig
 from mhbp.engines.registry import ENGINES, config_class

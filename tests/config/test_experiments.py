@@ -9,12 +9,12 @@ import pytest
 from mhbp.config.model import ALL_FUNCTIONS, RunConfig
 from mhbp.config.experiments import (
     config_diff,
-    config_from_dict,
     list_experiments,
     load_chain,
     load_config,
     read_experiment,
 )
+from mhbp.config.schema import config_from_dict
 from mhbp.paths import EXPERIMENTS_DIR
 
 NAMES = ["baseline"] + [f"experiment-{n:02d}" for n in range(1, 12)]
@@ -128,7 +128,6 @@ def test_to_dict_from_dict_round_trip(name: str) -> None:
     config = load_config(name)
     again = config_from_dict(config.to_dict())
     assert again == config
-    assert RunConfig.from_dict(config.to_dict()) == config
     assert isinstance(again.micro_actions.enabled, tuple)
 
 

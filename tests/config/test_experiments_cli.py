@@ -36,5 +36,4 @@ def test_show_json_is_the_header_form() -> None:
 
 def test_show_unknown_name_fails_with_suggestion() -> None:
     result = invoke("experiments", "show", "experimnt-08")
-    assert result.code != 0
-    assert "did you mean 'experiment-08'" in str(result.exception)
+    assert result.code == 2 and "did you mean 'experiment-08'" in result.one_error_line()

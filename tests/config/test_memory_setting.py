@@ -6,7 +6,7 @@ import dataclasses
 
 import pytest
 
-from mhbp.config.experiments import config_from_dict
+from mhbp.config.schema import config_from_dict
 from mhbp.config.model import RunConfig
 from mhbp.errors import ConfigError
 from mhbp.run.header import run_id_for

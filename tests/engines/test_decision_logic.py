@@ -7,7 +7,7 @@ import pytest
 from mhbp.engines import paths as _paths
 from mhbp.engines import similarity as _similarity
 from mhbp.engines.similarity import Cluster, Reading
-from mhbp.engines.decision import parse_calls
+from mhbp.actions.macro import parse_calls_json
 from mhbp.errors import GraphError
 from recorders.events import CandidatePath
 
@@ -66,11 +66,18 @@ def test_plan_steps_add_the_closing_action_that_earned_the_reward():
 
 
 def test_parse_calls_refuses_malformed_json():
+    def parse_calls(text, action_id):  # as the Decision Engine and Brainstorm read an Action node
+        return parse_calls_json(text, f"Action {action_id}: 'calls'", error=GraphError, strict=False)
+
     assert parse_calls('[{"function": "function_0004", "params": {}, "enabled": true}]', 3)[0].function == "function_0004"
     with pytest.raises(GraphError, match="Action 3"):
         parse_calls("[{]", 3)
-    with pytest.raises(GraphError, match="no 'function'"):
+    with pytest.raises(GraphError, match="Action 3: 'calls', call 0: missing 'function'"):
         parse_calls('[{"params": {}}]', 3)
+    with pytest.raises(GraphError, match="call 0: 'params' must be an object"):
+        parse_calls('[{"function": "function_0004", "params": [1]}]', 3)
+    # the shape only: the spec was checked when the action was made, and is again when it runs
+    assert parse_calls('[{"function": "function_0002", "params": {"name": "RArmEly"}}]', 3)[0].params == {"name": "RArmEly"}
 
 
 def test_ranked_points_equal_the_cluster_ranking_on_random_readings():

@@ -10,7 +10,8 @@ import pytest
 
 from mhbp.cli.experiments import render_config
 from mhbp.config.engine_tables import upgrade_header_config
-from mhbp.config.experiments import config_from_dict, load_config
+from mhbp.config.experiments import load_config
+from mhbp.config.schema import config_from_dict
 from mhbp.engines.curiosity import CuriosityConfig, CuriosityEngine
 from mhbp.engines.registry import ENGINES, GROUP
 from mhbp.errors import ConfigError, RegistryError

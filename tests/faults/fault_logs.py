@@ -16,9 +16,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from recorders import _format as fmt
 from tests.factories.samples import sample_header, sample_run
-from recorders.events import EVENT_TYPES, Event, JointStates, RunEnded, RunStarted
+from recorders.events import EVENT_TYPES, TOPIC_KINDS, Event, JointStates, RunEnded, RunStarted
 from recorders.reader import open_log
 from recorders.writer import LogWriter
 
@@ -141,7 +140,7 @@ def unknown_kind(out: Path, header: RunStarted, events: Iterable[Event]) -> Path
     """``events`` plus one ``tutor_gesture`` event (a kind registered only while it is written)."""
     events, t_end = _split(events)
     EVENT_TYPES[TutorGesture.KIND] = TutorGesture
-    fmt.TOPIC_KINDS[TutorGesture.TOPIC] = TutorGesture.KIND
+    TOPIC_KINDS[TutorGesture.TOPIC] = TutorGesture.KIND
     try:
         with LogWriter(out, header, flush_seconds=0.5) as writer:
             for event in events:
@@ -150,5 +149,5 @@ def unknown_kind(out: Path, header: RunStarted, events: Iterable[Event]) -> Path
             writer.close(RunEnded(t_end, "completed"))
     finally:
         del EVENT_TYPES[TutorGesture.KIND]
-        del fmt.TOPIC_KINDS[TutorGesture.TOPIC]
+        del TOPIC_KINDS[TutorGesture.TOPIC]
     return out

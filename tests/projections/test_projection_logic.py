@@ -6,10 +6,12 @@ import dataclasses
 
 import pytest
 
-from mhbp.errors import LogError, LogVersionError
-from projections._chain import plan_chain
-from projections._rows import state_row
-from projections.base import check_header, parameters
+from mhbp.config.model import RunConfig
+from mhbp.engines.decision import check_config
+from mhbp.errors import ConfigError, LogError, LogVersionError
+from projections.chain import plan_chain
+from projections.rows import state_row
+from projections.base import HEADER_DEFAULTS, PARAMETER_PATHS, check_header, graph_options, parameters
 from tests.factories.synthetic import header
 from recorders.events import StateCreated
 
@@ -53,3 +55,21 @@ def test_header_checks() -> None:
     with pytest.raises(LogError, match="'../x'"):
         check_header(dataclasses.replace(header("r"), run_id="../x"), "here")
     check_header(header("ok-run_1.2"), "here")
+
+
+def test_header_defaults_are_the_run_configs_defaults() -> None:
+    """The projections read a header without importing the config: their defaults must be its."""
+    defaults = RunConfig().to_dict()
+    assert HEADER_DEFAULTS == {(s, f): defaults[s][f] for s, f in HEADER_DEFAULTS}
+    assert set(PARAMETER_PATHS.values()) <= set(HEADER_DEFAULTS)
+
+
+def test_sequence_rel_has_one_check_for_the_projector_and_the_decision_engine() -> None:
+    assert graph_options({"graph": {"sequence_rel": "SpecificSEQUENCE"}}, "h") == ("SpecificSEQUENCE", False, False)
+    for where, call in (
+        ("log.mcap: run header", lambda rel: graph_options({"graph": {"sequence_rel": rel}}, "log.mcap: run header")),
+        ("run config", lambda rel: check_config(dataclasses.replace(
+            RunConfig(), graph=dataclasses.replace(RunConfig().graph, sequence_rel=rel)))),
+    ):
+        with pytest.raises(ConfigError, match=f"^{where}: graph.sequence_rel is 'NEXT'; it must be 'SEQUENCE' or"):
+            call("NEXT")

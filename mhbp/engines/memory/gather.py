@@ -7,7 +7,7 @@ from itertools import chain
 from typing import Any
 
 from mhbp.engines import similarity as _similarity
-from mhbp.engines.memory import DecisionInputs, DecisionRequest
+from mhbp.engines.memory.base import DecisionInputs, DecisionRequest
 
 
 def gather(memory: Any, req: DecisionRequest) -> DecisionInputs:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from mhbp.engines.memory import DecisionInputs, DecisionRequest
+from mhbp.engines.memory.base import DecisionInputs, DecisionRequest
 from mhbp.engines.memory.gather import gather
 from projections.memory import MemoryProjector
 

@@ -12,7 +12,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from mhbp.engines.memory import DecisionInputs, DecisionRequest
+from mhbp.engines.memory.base import DecisionInputs, DecisionRequest
+from mhbp.engines.memory.gather import gather
 from mhbp.graphdb.read import GraphReader
 from projections.memory import PerceptionWindow
 from recorders.events import Event, PerceptionRecorded, RunStarted
@@ -114,8 +115,6 @@ class Neo4jMemory:
 
     def decision_inputs_composed(self, request: DecisionRequest) -> DecisionInputs:
         """The same as :meth:`decision_inputs` from the single queries, several round trips (for tests)."""
-        from mhbp.engines.memory.gather import gather
-
         return gather(self, request)
 
 

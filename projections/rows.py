@@ -13,28 +13,13 @@ from recorders.events import (
     to_dict,
 )
 
+from mhbp.actions.source import render_source
 from projections.base import canonical_json
 
 
 def calls_json(calls: tuple[MicroCall, ...]) -> str:
     """The fig. 15 list of a macro-action as canonical JSON."""
     return canonical_json([{"function": c.function, "params": c.params, "enabled": c.enabled} for c in calls])
-
-
-def render_source(calls: tuple[MicroCall, ...]) -> str:
-    """The fig. 16 text of a macro-action, for people to read (never executed)."""
-    try:
-        from mhbp.actions.macro import render_source as body_render  # the body's own renderer
-    except ImportError:
-        body_render = None
-    if body_render is not None:
-        return body_render(calls)
-    lines = []
-    for call in calls:
-        args = ", ".join(f"{k}={canonical_json(v)}" for k, v in sorted(call.params.items()))
-        prefix = "" if call.enabled else "# "
-        lines.append(f"{prefix}{call.function}({args})")
-    return "\n".join(lines)
 
 
 def action_row(e: MacroActionCreated) -> dict[str, Any]:

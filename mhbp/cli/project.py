@@ -1,0 +1,94 @@
+"""``mhbp project``: a log into the Neo4j episode graph and/or Parquet tables."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from mhbp.cli._errors import one_line_errors
+from mhbp.cli.graph import delta, open_graph, print_graph
+from mhbp.errors import ConfigError
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``mhbp project`` to the root app."""
+    app.command("project")(project_command)
+
+
+@one_line_errors
+def project_command(
+    log: Path = typer.Argument(..., help="An .mcap log written by 'mhbp record' (complete or truncated).",
+                               show_default=False),
+    neo4j: bool = typer.Option(True, "--neo4j/--no-neo4j", help="Project into the Neo4j episode graph."),
+    tables: Path | None = typer.Option(None, "--tables", metavar="DIR",
+                                       help="Also write Parquet tables (one file per table and run) into DIR."),
+    batch_size: int = typer.Option(2000, "--batch-size", min=1, help="Graph events per write transaction."),
+    progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar on stderr."),
+) -> None:
+    """Replay a log into the Neo4j episode graph and/or Parquet tables.
+
+    Every event is decoded first, so a bad or newer-version log is refused before anything is
+    written. Projection resumes where a previous, interrupted one stopped; a run that is already
+    fully projected is left alone. A truncated log is projected up to its last whole event.
+    Many runs live side by side: nodes are keyed by (run, id).
+    """
+    # deferred: command body; 'mhbp --help' stays fast
+    from projections.project import project_log
+    from projections.tables import TableProjector
+
+    if not neo4j and tables is None:
+        raise ConfigError("nothing to project into: --no-neo4j was given without --tables DIR")
+    if tables is not None:  # a file here would fail only after the graph was written
+        existing = next(p for p in (tables, *tables.parents) if p.exists())
+        if not existing.is_dir():
+            raise ConfigError(f"--tables {tables}: {existing} is a file, not a folder", hint="give a folder for the tables")
+    projectors = {}
+    driver = None
+    try:
+        if neo4j:
+            # deferred: command body; 'mhbp --help' stays fast
+            from projections.graph import GraphProjector
+
+            driver, database = open_graph()
+            projectors["graph"] = GraphProjector(driver, database, batch_size=batch_size)
+        if tables is not None:
+            projectors["tables"] = TableProjector(tables)
+        # deferred: command body; 'mhbp --help' stays fast
+        from projections.fingerprint import graph_stats
+        from recorders.reader import open_log
+
+        run_id = open_log(log).header.run_id
+        graph_before = graph_stats(driver, database, run_id) if neo4j else ({}, {})
+        rows_before = projectors["tables"].counts(run_id) if tables is not None else {}
+        result = project_log(log, projectors, progress=progress)
+        for name, why in sorted(result.rebuilt.items()):
+            typer.echo(f"notice: the {name} of run {result.run_id} was not a projection of this log ({why}): "
+                       "dropped and rebuilt from the log", err=True)
+        if "graph" in result.rebuilt:
+            graph_before = ({}, {})
+        if "tables" in result.rebuilt:
+            rows_before = {}
+        typer.echo(f"log:    {log}")
+        typer.echo(f"status: {result.status.message}")
+        if not result.status.complete:
+            typer.echo(f"        projecting up to its last whole event ({result.last_index})")
+        typer.echo(f"run:    {result.run_id}")
+        if result.already_complete:
+            typer.echo(f"already projected up to event {result.last_index}: nothing to do")
+        else:
+            start = min(-1 if p is None else p for p in result.before.values())
+            typer.echo(f"applied events {start + 1}..{result.last_index} ({result.fed} events)")
+        if "graph" in projectors:
+            print_graph(driver, database, result.run_id, graph_before)
+        if tables is not None:
+            counts = projectors["tables"].counts(result.run_id)
+            # deferred: command body; 'mhbp --help' stays fast
+            from projections.table_schema import TABLE_KINDS
+
+            typer.echo(f"tables in {tables} (total, written now):")
+            for table, kind in TABLE_KINDS.items():
+                typer.echo(f"  {table:<20} {counts[kind]:>8} rows{delta(counts[kind], rows_before.get(kind, 0))}")
+    finally:
+        if driver is not None:
+            driver.close()
