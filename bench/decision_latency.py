@@ -28,11 +28,13 @@ import sys
 import time
 import uuid
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from mhbp.config.model import RunConfig
+from mhbp.cypher import Queries
 from mhbp.engines.base import EngineContext
 from mhbp.engines.decision import DecisionEngine
 from mhbp.engines.memory.inproc import InProcessMemory
@@ -41,6 +43,10 @@ from mhbp.ids import IdCounter
 from projections.base import NODE_KINDS
 from recorders.events import Event, RunStarted
 from tests.factories import synthetic
+from tests.factories.queries import TEST_QUERIES
+
+BENCH_QUERIES = Queries(Path(__file__).resolve().parent / "cypher")
+"""The benchmark's own statements (``bench/cypher/``: the thesis's query, for comparison only)."""
 
 SEED = 7
 NODE_EVENT_KINDS = frozenset(NODE_KINDS) - {RunStarted.KIND}
@@ -92,11 +98,9 @@ def thesis_query(driver: Any, database: str, run_id: str, starts: list[int], tim
     """Fig. 37 once under a transaction timeout: ``{"ms", "paths"}`` or ``{"timed_out_s"}``."""
     import neo4j
 
-    from mhbp import cypher
-
     if not starts:
         return {"skipped": "no similar state"}
-    query = neo4j.Query(cypher.load("decision_thesis_paths"), timeout=timeout)
+    query = neo4j.Query(BENCH_QUERIES.load("decision_thesis_paths"), timeout=timeout)
     began = time.perf_counter()
     try:
         with driver.session(database=database, default_access_mode=neo4j.READ_ACCESS) as session:
@@ -219,10 +223,8 @@ def main() -> int:
                 break
     finally:
         if driver is not None:
-            from mhbp import cypher
-
             with driver.session(database=database) as session:
-                session.run(cypher.load("decision_fixture_delete"), {"run": run_id}).consume()
+                session.run(TEST_QUERIES.load("decision_fixture_delete"), {"run": run_id}).consume()
             driver.close()
             print(f"deleted synthetic run {run_id}")
     if args.json:

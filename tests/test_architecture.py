@@ -255,3 +255,13 @@ def test_function_level_imports_say_why() -> None:
     bad = undocumented_deferred_imports()
     assert not bad, f"imports inside functions without a '{DEFERRED} <reason>' comment:\n" + "\n".join(bad)
 
+
+def test_cypher_holds_only_the_applications_statements() -> None:
+    """Every statement in ``cypher/`` is one the application runs (named in ``mhbp`` or
+    ``projections``); test fixtures live in ``tests/cypher/``, benchmark queries in ``bench/cypher/``."""
+    from mhbp import cypher
+
+    source = "\n".join(p.read_text() for p in python_files(LAYERED).values())
+    unused = [n for n in cypher.names() if f'"{n}"' not in source and f"'{n}'" not in source]
+    assert len(cypher.names()) > 20
+    assert not unused, f"statements in cypher/ that no application module runs: {unused}"

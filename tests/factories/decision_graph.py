@@ -10,12 +10,12 @@ from dataclasses import dataclass, field
 
 import neo4j
 
-from mhbp import cypher
 from mhbp.config.model import RunConfig
 from mhbp.engines import base
 from mhbp.engines.decision import DecisionEngine
 from mhbp.graphdb.read import GraphReader
 from mhbp.ids import IdCounter
+from tests.factories.queries import TEST_QUERIES
 from recorders.events import (
     Event,
     FeedbackGiven,
@@ -93,7 +93,7 @@ def write(driver: neo4j.Driver, database: str, run_id: str, config: RunConfig, e
 
 def delete(driver: neo4j.Driver, database: str, run_id: str) -> None:
     with driver.session(database=database) as session:
-        session.run(cypher.load("decision_fixture_delete"), {"run": run_id}).consume()
+        session.run(TEST_QUERIES.load("decision_fixture_delete"), {"run": run_id}).consume()
 
 
 def engine(driver: neo4j.Driver, database: str, run_id: str, config: RunConfig, episode: Episode,

@@ -20,9 +20,11 @@ from mhbp import paths
 from mhbp.graphdb import server as neo4j_server
 from tests.harness import invoke
 from mhbp.errors import Neo4jUnavailableError, ServerError
-from mhbp.graphdb.connect import Neo4jSettings, open_driver
-from mhbp.graphdb.server import ServerConfig
+from mhbp.graphdb.connect import open_driver
+from mhbp.graphdb.settings import Neo4jSettings
 from mhbp.cypher import load
+from mhbp.graphdb.server import ServerConfig
+from tests.factories.queries import TEST_QUERIES
 
 pytestmark = [pytest.mark.neo4j, pytest.mark.timeout(600)]  # installs and starts Neo4j servers of its own (minutes when cold)
 
@@ -95,13 +97,13 @@ def test_write_and_read_through_the_driver(server: ServerConfig, run_id: str) ->
     assert settings.uri == f"bolt://127.0.0.1:{server.bolt_port}"
     driver = open_driver(settings)
     try:
-        driver.execute_query(load("db_probe_write"), run=run_id, value=42, database_=settings.database)
-        records, _, _ = driver.execute_query(load("db_probe_read"), run=run_id, database_=settings.database)
+        driver.execute_query(TEST_QUERIES.load("db_probe_write"), run=run_id, value=42, database_=settings.database)
+        records, _, _ = driver.execute_query(TEST_QUERIES.load("db_probe_read"), run=run_id, database_=settings.database)
         assert [r["value"] for r in records] == [42]
         records, _, _ = driver.execute_query(load("db_apoc_version"), database_=settings.database)
         assert records[0]["version"] == neo4j_server.APOC_VERSION
     finally:
-        driver.execute_query(load("db_probe_delete"), run=run_id, database_=settings.database)
+        driver.execute_query(TEST_QUERIES.load("db_probe_delete"), run=run_id, database_=settings.database)
         driver.close()
 
 
