@@ -32,7 +32,7 @@ from recorders.events import (
 )
 
 from mhbp.errors import LogError
-from projections import _rows
+from projections import rows as _rows
 from projections.base import check_header
 from projections.memory.readings import ReadingIndex
 from projections.memory.window import PerceptionWindow
