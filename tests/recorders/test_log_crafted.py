@@ -11,17 +11,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
 import recorders.writer as writer_module
-from mhbp.cli.app import app
 from mhbp.errors import LogCorruptError, LogVersionError
 from projections.graph import GraphProjector
 from recorders.events import PerceptionRecorded, decode, encode
 from recorders.writer import LogWriter
 from tests.factories.samples import sample_header, sample_run
+from tests.harness import invoke
 
-runner = CliRunner()
 
 BASE = b'{"action_id":null,"perception_id":%s,"name":%s,"source":"motor","t_ns":%d,"v":1,"value":%s}'
 CASES = {
@@ -65,9 +63,9 @@ def test_every_command_refuses_a_crafted_event_with_one_line(case, tmp_path, run
     tables = tmp_path / "tables"
     for args in (["log", "cat", str(log)], ["log", "info", str(log)],
                  ["project", str(log), "--no-progress", "--tables", str(tables)]):
-        result = runner.invoke(app, args)
-        assert result.exit_code != 0, (args, result.output)
-        assert result.exception is None or isinstance(result.exception, SystemExit), (args, repr(result.exception))
+        result = invoke(*args)
+        assert result.code != 0, (args, result.output)
+        assert result.exception is None, (args, repr(result.exception))
         errors = [line for line in result.output.splitlines() if line.startswith("error:")]
         assert len(errors) == 1, (args, result.output[-2000:])
         assert f"event {index}" in errors[0] and expected in errors[0], (args, errors[0][:500])
