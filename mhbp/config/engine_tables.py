@@ -80,8 +80,16 @@ def table_values(tables: tuple[tuple[str, Any], ...]) -> dict[str, dict[str, Any
 def upgrade_header_config(data: Any) -> Any:
     """A header's config dict in the present form: old ``[engines]`` keys (``LEGACY``) moved into
     their engine's table when that engine runs (in ``extra``), dropped when it does not (they
-    changed nothing). A dict already in the present form is returned unchanged."""
-    if not isinstance(data, dict) or not isinstance(data.get("engines"), dict):
+    changed nothing); a ``decision`` table without ``threshold_reading`` gets ``prose`` (what
+    every run recorded before that key followed). A dict already in the present form is returned
+    unchanged."""
+    if not isinstance(data, dict):
+        return data
+    decision = data.get("decision")
+    if isinstance(decision, dict) and "threshold_reading" not in decision:
+        # headers from before decision.threshold_reading followed the prose's reading
+        data = {**data, "decision": {**decision, "threshold_reading": "prose"}}
+    if not isinstance(data.get("engines"), dict):
         return data
     if not any(key in data["engines"] for key in LEGACY):
         return data

@@ -139,8 +139,9 @@ class TutorSection:
     """Tutor reward (experiment 4: 10)."""
     penalty: float = ranged(-1.0, -1_000.0, 1_000.0)
     """Tutor penalty (experiment 4: -10)."""
-    task: str = "right_hand_above_head"
-    """What the scripted tutor rewards."""
+    task: str = "none"
+    """What the scripted tutor rewards: ``none`` (it never rewards; the supervisor before
+    experiment 11) or a task of ``TUTOR_TASKS``, e.g. ``right_hand_above_head`` (experiment 11)."""
     probability: float = ranged(1.0, 0, 1.0)
     """Chance that the scripted tutor reacts when it checks and the task is met: 1 = every time (a
     consistent supervisor, experiments before 11); experiment 11 sets 0.5, the thesis's "sometimes"."""
@@ -156,7 +157,12 @@ class DecisionSection:
     interval_seconds: float = ranged(1.0, 0, 86_400.0)
     """Simulation time between Decision Engine cycles."""
     cost_of_doing_nothing: float = ranged(-1.0, -1_000.0, 1_000.0)
-    """A path is followed only if its value beats this."""
+    """The (negative) cost of doing nothing; with ``threshold_reading`` it sets the value a path must beat."""
+    threshold_reading: str = "pseudocode"
+    """How the cost of doing nothing becomes the decision threshold: ``pseudocode`` (fig. 39,
+    ``pathsMaxValue = -costOfDoingNothing``: a path must beat +1 when the cost is -1) or ``prose``
+    ("a penalty outcome less negative than the cost of doing nothing ... is still worth
+    following": a path must beat the cost itself, -1). Headers without the key read ``prose``."""
     cost_per_step: float = ranged(0.0, 0, 1_000.0)
     """Discount per relationship of a path (experiment 3)."""
     max_hops: int = ranged(10, 1, 100)

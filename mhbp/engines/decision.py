@@ -59,6 +59,11 @@ def check_config(config: RunConfig) -> None:
             raise ConfigError(f"decision.{name} = {value!r} must be a number >= 0")
 
     check_kind(d.memory)
+    if d.threshold_reading not in _paths.THRESHOLD_READINGS:
+        raise ConfigError(
+            f"decision.threshold_reading = {d.threshold_reading!r} is not a threshold reading",
+            hint="use 'pseudocode' (pathsMaxValue = -costOfDoingNothing) or 'prose' (the cost itself)",
+        )
     if isinstance(d.max_perception_name_count, bool) or not isinstance(d.max_perception_name_count, int) \
             or d.max_perception_name_count < 0:
         raise ConfigError(
@@ -80,6 +85,8 @@ class DecisionEngine:
         self.d = ctx.config.decision
         self.rel_filter = f"{ctx.config.graph.sequence_rel}>"
         self._action_count = 0
+        self.threshold = _paths.threshold(self.d.cost_of_doing_nothing, self.d.threshold_reading)
+        """The value a path must beat (``decision.threshold_reading`` of ``cost_of_doing_nothing``)."""
 
     # ------------------------------------------------------------------ the cycle
 
@@ -96,7 +103,7 @@ class DecisionEngine:
         self._action_count = inputs.action_count
         similar = list(inputs.similar)
         candidates, steps_of = self._candidates(inputs)
-        chosen = _paths.choose(candidates, self.d.cost_of_doing_nothing)
+        chosen = _paths.choose(candidates, self.threshold)
         best = candidates[0].value if candidates else None
 
         copies: list[Event] = []
@@ -202,16 +209,17 @@ class DecisionEngine:
         number = sum(1 for c in candidates[: chosen + 1] if c.start_state == path.start_state)
         return (
             f"decided to follow path number {number} starting in state {path.start_state}; "
-            f"path(policy)Value = {path.value!r} > cost of doing nothing ({self.d.cost_of_doing_nothing!r}); "
+            f"path(policy)Value = {path.value!r} > pathsMaxValue ({self.threshold!r}); "
             f"{len(path.action_ids)} macro-action(s) to replay"
         )
 
     def _undecided_reason(self, candidates: list[CandidatePath], best: float | None) -> str:
         if best is None:
             return NOT_FOUND
-        if best <= self.d.cost_of_doing_nothing:
+        if best <= self.threshold:
             return (
-                f"no path (policy) beats the cost of doing nothing ({self.d.cost_of_doing_nothing!r}); "
+                f"no path (policy) beats pathsMaxValue ({self.threshold!r}, from the cost of doing nothing "
+                f"{self.d.cost_of_doing_nothing!r}); "
                 f"best path(policy)Value = {best!r} - CANNOT DECIDE based on experience"
             )
-        return "the paths (policies) above the cost of doing nothing replay no macro-action - CANNOT DECIDE based on experience"
+        return "the paths (policies) above pathsMaxValue replay no macro-action - CANNOT DECIDE based on experience"

@@ -87,11 +87,21 @@ def order_key(path: CandidatePath, rank: int) -> tuple:
     return (-path.value, rank, path.steps, path.node_ids)
 
 
-def choose(candidates: Sequence[CandidatePath], cost_of_doing_nothing: float) -> int | None:
-    """Index of the first (best) candidate that replays something and beats the cost of doing nothing."""
+THRESHOLD_READINGS = ("pseudocode", "prose")
+"""``decision.threshold_reading``: how the cost of doing nothing becomes the decision threshold."""
+
+
+def threshold(cost_of_doing_nothing: float, reading: str) -> float:
+    """The value a path must beat: fig. 39's ``pathsMaxValue = -costOfDoingNothing`` (``pseudocode``)
+    or the cost of doing nothing itself (``prose``)."""
+    return -cost_of_doing_nothing if reading == "pseudocode" else cost_of_doing_nothing
+
+
+def choose(candidates: Sequence[CandidatePath], threshold: float) -> int | None:
+    """Index of the first (best) candidate that replays something and beats the threshold."""
     for index, path in enumerate(candidates):
-        if path.action_ids and path.value > cost_of_doing_nothing:
+        if path.action_ids and path.value > threshold:
             return index
-        if path.value <= cost_of_doing_nothing:
+        if path.value <= threshold:
             return None
     return None

@@ -39,6 +39,13 @@ def _above_head(site: str) -> TutorTask:
     return met
 
 
+def _no_task(body: Controller) -> bool:
+    """never met: the scripted tutor gives no feedback"""
+    return False
+
+
+_no_task.sites = ()  # type: ignore[attr-defined]
+TUTOR_TASKS.register("none", _no_task)
 TUTOR_TASKS.register("right_hand_above_head", _above_head("right_hand"))
 TUTOR_TASKS.register("left_hand_above_head", _above_head("left_hand"))
 

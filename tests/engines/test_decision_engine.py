@@ -126,10 +126,28 @@ def test_refuses_paths_below_the_cost_of_doing_nothing(graph, flags, outcome):
     assert not any(isinstance(e, MacroActionCreated) for e in result.events)
 
 
-def test_a_penalty_above_the_cost_of_doing_nothing_is_still_followed(graph):
+def test_prose_reading_follows_a_penalty_above_the_cost_of_doing_nothing(graph):
     ep, ids = two_rewards(-0.5, -3.0)
-    made = decision_of(graph(ep, config()).cycle(g.ns(11.0), 1, ()))
+    made = decision_of(graph(ep, config(threshold_reading="prose")).cycle(g.ns(11.0), 1, ()))
     assert made.outcome == "decide" and made.best_value == -0.5
+
+
+@pytest.mark.parametrize(("first", "decides"), [(-0.5, False), (0.9, False), (1.5, True)])
+def test_pseudocode_reading_needs_a_path_above_minus_the_cost(graph, first, decides):
+    """Fig. 39: pathsMaxValue = -costOfDoingNothing, so with the cost at -1 a path must beat +1."""
+    ep, ids = two_rewards(first, -3.0)
+    made = decision_of(graph(ep, config()).cycle(g.ns(11.0), 1, ()))
+    assert made.best_value == first and (made.outcome == "decide") is decides
+    if not decides:
+        assert "pathsMaxValue (1.0" in made.reason
+
+
+def test_a_threshold_reading_that_does_not_exist_is_refused() -> None:
+    from mhbp.engines.decision import check_config
+    from mhbp.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="threshold_reading = 'maybe'"):
+        check_config(config(threshold_reading="maybe"))
 
 
 def test_babbles_when_there_is_nothing_to_brainstorm(graph):

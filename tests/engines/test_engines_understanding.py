@@ -34,8 +34,21 @@ def _move(controller: Controller, ids: IdCounter, motor: str, position: float) -
     return next(e for e in events if isinstance(e, MicroActionExecuted))
 
 
-def test_scripted_tutor_rewards_right_hand_above_head_only() -> None:
+def _hand() -> RunConfig:
+    """The experiment-11 task (the default scripted tutor has none)."""
+    return _with(RunConfig(), "tutor", task="right_hand_above_head")
+
+
+def test_the_default_scripted_tutor_never_rewards() -> None:
+    """Before experiment 11 the scripted tutor has no task: it looks, draws, and gives nothing."""
     engine, controller, ids = _setup(RunConfig())
+    assert RunConfig().tutor.task == "none"
+    _move(controller, ids, "RArmShx", -1.57)  # the experiment-11 task is met
+    assert [fb for t in range(50) for fb in engine.scripted_check(t)] == []
+
+
+def test_scripted_tutor_rewards_right_hand_above_head_only() -> None:
+    engine, controller, ids = _setup(_hand())
     assert engine.scripted_check(1) == [], "hand down at the start: no reward"
     _move(controller, ids, "RArmShx", -1.57)  # arm straight up on atlas
     (reward,) = engine.scripted_check(2)
@@ -43,7 +56,7 @@ def test_scripted_tutor_rewards_right_hand_above_head_only() -> None:
 
 
 def test_scripted_tutor_sometimes_and_penalty_otherwise() -> None:
-    config = _with(RunConfig(), "tutor", probability=0.5, penalize_otherwise=True, penalty=-10.0)
+    config = _with(_hand(), "tutor", probability=0.5, penalize_otherwise=True, penalty=-10.0)
     engine, _, _ = _setup(config, seed=4)
     values = [fb.value for t in range(200) for fb in engine.scripted_check(t)]
     assert set(values) == {-10.0}, "hand down: only penalties"
@@ -94,7 +107,7 @@ def test_a_body_without_the_task_sites_is_refused_up_front(tmp_path) -> None:
         '<geom type="capsule" fromto="0 0 0 0.3 0 0" size="0.04" mass="1"/></body></worldbody>'
         '<actuator><position name="a" joint="shoulder" kp="50"/></actuator></mujoco>'
     )
-    config = RunConfig()
+    config = _hand()
     controller = Controller(load_body(str(arm)), config)
     ctx = EngineContext(config=config, rng=named_stream(1, "understanding"), graph=None, body=controller, ids=IdCounter())
     with pytest.raises(BodyError, match="needs site\\(s\\) right_hand, head"):
