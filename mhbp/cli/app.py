@@ -28,6 +28,7 @@ from mhbp.cli import (
     ship_logs,
     sweep,
     tutor,
+    verify,
 )
 from mhbp.cli._errors import report as report_error
 from mhbp.errors import MhbpError
@@ -61,6 +62,7 @@ def _root(
 
 COMMANDS = (
     db, log, body, project, graph, experiments, record, tutor, decisions, replay, ship_logs, report, sweep, render, export,
+    verify,
 )
 """The command modules, in the order ``mhbp --help`` lists them."""
 

@@ -50,6 +50,10 @@ def report(
         if run.log_status:
             typer.echo(f"warning: {run.source}: {run.log_status}", err=True)
     typer.echo(f"report on {len(result.figures)} run(s) written to {result.out_dir}/")
+    for fig in result.figures:
+        v = result.verdicts.get(fig.run_id)
+        if v is not None:
+            typer.echo(f"  {v.mark} {fig.experiment:14s} {v.evidence}")
     for path in (result.markdown, result.csv, *result.plots):
         typer.echo(f"  {path.name}")
 

@@ -58,6 +58,8 @@ class RunFigures:
     pain_recorded: int = 0
     pain_felt: int = 0
     cost_of_doing_nothing: float = -1.0
+    threshold: float = 1.0
+    """The value a path had to beat (``decision.threshold_reading`` of the cost of doing nothing)."""
     thesis_result: str = ""
 
     def row(self) -> dict[str, object]:
@@ -117,8 +119,15 @@ def compute(run: RunTables) -> RunFigures:
         pain_recorded=pain_rows.height,
         pain_felt=int(run.micro["pain"].sum()) if run.micro.height else 0,
         cost_of_doing_nothing=run.config.decision.cost_of_doing_nothing,
+        threshold=_threshold(run.config.decision),
         thesis_result=run.config.thesis_result,
     )
+
+
+def _threshold(decision) -> float:
+    from mhbp.engines.paths import threshold
+
+    return threshold(decision.cost_of_doing_nothing, decision.threshold_reading)
 
 
 def _pct(part: int, whole: int) -> str:
@@ -152,11 +161,11 @@ def describe(fig: RunFigures) -> str:
             if fig.best_max is None:
                 text += " but no path from them to a reward."
             else:
-                above = "above" if fig.best_max > fig.cost_of_doing_nothing else "never above"
+                above = "above" if fig.best_max > fig.threshold else "never above"
                 text += (
                     f"; the best path value was {fig.best_max:+.2f} (mean {fig.best_mean:+.2f} over "
-                    f"{fig.cycles_with_paths} cycles), {above} the cost of doing nothing "
-                    f"({fig.cost_of_doing_nothing:+g})."
+                    f"{fig.cycles_with_paths} cycles), {above} the decision threshold "
+                    f"({fig.threshold:+g}, from the cost of doing nothing {fig.cost_of_doing_nothing:+g})."
                 )
     text += (
         f" It received {fig.rewards_count} rewards (sum {fig.rewards_sum:+.2f}); it felt pain "

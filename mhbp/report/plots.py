@@ -137,7 +137,7 @@ def per_cycle(runs: Sequence[RunTables], labels: Sequence[str], path: Path, *, c
         ax.set_xlabel("Decision Engine cycle")
     for ax in grid[:, 0]:
         ax.set_ylabel(ylabel)
-    note = "" if threshold is None else f" (dashed: cost of doing nothing, {threshold:+g})"
+    note = "" if threshold is None else f" (dashed: the decision threshold pathsMaxValue, {threshold:+g})"
     fig.suptitle(title + note)
     _save(fig, path)
 
@@ -148,7 +148,7 @@ def write_all(runs: Sequence[RunTables], figs: Sequence[RunFigures], labels: Seq
     outcome_mix(figs, labels, out / PLOTS[1])
     per_cycle(runs, labels, out / PLOTS[2], column="n_similar", title="Similar past states found per cycle",
               ylabel="similar states", integer=True)
-    costs = {f.cost_of_doing_nothing for f in figs}
+    costs = {f.threshold for f in figs}
     per_cycle(runs, labels, out / PLOTS[3], column="best_value", title="Best path value per cycle",
               ylabel="best path value", threshold=costs.pop() if len(costs) == 1 else None)
     return [out / name for name in PLOTS]

@@ -24,6 +24,12 @@ from pathlib import Path
 from mhbp.report import plots
 from mhbp.report.figures import OUTCOMES, RunFigures, RunTables, compute, describe
 from mhbp.report.load import load_runs
+from mhbp.report.minute_curves import curves
+from mhbp.report.minute_curves import plot as plot_minutes
+from mhbp.report.thesis_claims import CLAIMS, Verdict, verdict_of_log
+
+MINUTE_CURVES = ("experiment-11",)
+"""Experiments whose logs get per-simulated-minute curves (the thesis ran 11 for 3 hours)."""
 from mhbp.errors import MhbpError
 from mhbp.paths import LOGS_DIR, REPO_ROOT
 
@@ -41,6 +47,10 @@ class Report:
     figures: list[RunFigures]
     runs: list[RunTables] = field(default_factory=list)
     """The runs reported on, in report order (``log_status`` says when a log was truncated)."""
+    verdicts: dict[str, Verdict] = field(default_factory=dict)
+    """Run id → the verdict against its experiment's thesis claim (runs read from an .mcap log)."""
+    minutes: dict[str, list[dict]] = field(default_factory=dict)
+    """Run id → per-simulated-minute curves of an experiment-11 log (``minute_curves``)."""
 
 
 def default_logs() -> list[Path]:
@@ -73,9 +83,14 @@ def render_csv(figs: Sequence[RunFigures]) -> str:
     return buf.getvalue()
 
 
-def render_markdown(runs: Sequence[RunTables], figs: Sequence[RunFigures], labels: Sequence[str]) -> str:
-    """``report.md``: the figures table, thesis vs this run per experiment, then the plots."""
-    head = ["experiment", "cycles", *OUTCOMES, "similar mean", "similar max", "best max", "best mean",
+def render_markdown(
+    runs: Sequence[RunTables], figs: Sequence[RunFigures], labels: Sequence[str],
+    verdicts: dict[str, Verdict] | None = None,
+) -> str:
+    """``report.md``: the figures table (with the thesis verdict), thesis vs this run per
+    experiment with the claim's check and evidence, then the plots."""
+    verdicts = verdicts or {}
+    head = ["experiment", "thesis", "cycles", *OUTCOMES, "similar mean", "similar max", "best max", "best mean",
             "rewards", "reward sum", "pain felt", "pain recorded"]
     lines = [
         "# mHBP experiments side by side",
@@ -83,22 +98,28 @@ def render_markdown(runs: Sequence[RunTables], figs: Sequence[RunFigures], label
         "Counts of Decision Engine outcomes per run; *similar* = similar past states found per cycle; "
         "*best* = the best candidate path value of a cycle (cycles with no candidate left out); "
         "*rewards* = tutor and painless-move feedback (penalties from the tutor included, pain not); "
-        "*pain felt* = micro-actions clipped at a joint limit, *recorded* = those that became a penalty.",
+        "*pain felt* = micro-actions clipped at a joint limit, *recorded* = those that became a penalty; "
+        "*thesis* = ✔ when the run shows what the thesis reported (the check of "
+        "`mhbp/report/thesis_claims.py`, read from the log), ✘ when not, – for tables without a log.",
         "",
         "| " + " | ".join(head) + " |",
         "|" + "|".join("---" if i == 0 else "---:" for i in range(len(head))) + "|",
     ]
     for label, f in zip(labels, figs):
-        cells = [label, f.cycles, *(f.outcomes.get(o, 0) for o in OUTCOMES), f.similar_mean, f.similar_max,
+        v = verdicts.get(f.run_id)
+        cells = [label, v.mark if v else "–", f.cycles, *(f.outcomes.get(o, 0) for o in OUTCOMES), f.similar_mean, f.similar_max,
                  f.best_max, f.best_mean, f.rewards_count, f.rewards_sum, f.pain_felt, f.pain_recorded]
         lines.append("| " + " | ".join(_cell(c) for c in cells) + " |")
     lines += ["", "## Thesis versus this run", ""]
     for label, f, run in zip(labels, figs, runs):
+        claim, v = CLAIMS.get(f.experiment), verdicts.get(f.run_id)
+        check = [f"- **Check:** {v.mark} {claim.check} — {v.evidence}"] if claim and v else []
         lines += [
             f"### {label}",
             "",
             f"- **Thesis:** {f.thesis_result or '(no thesis result in this run’s config)'}",
             f"- **This run:** {describe(f)}",
+            *check,
             f"- run `{f.run_id}`, seed {f.seed}, from `{run.source}`"
             + (f" — **the log is {run.log_status}**" if run.log_status else ""),
             "",
@@ -107,6 +128,28 @@ def render_markdown(runs: Sequence[RunTables], figs: Sequence[RunFigures], label
     for name in plots.PLOTS:
         lines += [f"![{name[:-4].replace('_', ' ')}]({name})", ""]
     return "\n".join(lines)
+
+
+def _slug(label: str) -> str:
+    return "".join(c if c.isalnum() or c in "-_" else "_" for c in label)
+
+
+def render_minutes(figs: Sequence[RunFigures], labels: Sequence[str], minutes: dict[str, list[dict]],
+                   files: dict[str, str]) -> str:
+    """The per-simulated-minute section: for each long experiment-11 run its plot and numbers."""
+    lines: list[str] = []
+    for f, label in zip(figs, labels):
+        rows = minutes.get(f.run_id)
+        if not rows:
+            continue
+        lines += ["", f"## {label}: per simulated minute", "",
+                  "Hand over head = seconds of the minute with the right hand above the head (from the "
+                  "logged joint states, body frame); tutor rewards and decided cycles per minute.", "",
+                  f"![{label} per minute]({files[f.run_id]})", "",
+                  "| minute | hand over head s | tutor rewards | decisions | cycles |", "|---:|---:|---:|---:|---:|"]
+        lines += [f"| {r['minute']} | {r['hand_over_head_s']:.1f} | {r['tutor_rewards']} | {r['decisions']} | {r['cycles']} |"
+                  for r in rows]
+    return "\n".join(lines) + ("\n" if lines else "")
 
 
 def _shown(path: Path) -> str:
@@ -127,15 +170,26 @@ def write_report(inputs: Sequence[Path], out_dir: Path = DEFAULT_OUT, *, work_di
     if not existing.is_dir():  # checked first: the plots take a while
         raise MhbpError(f"-o {out_dir}: {existing} is a file, not a folder", hint="give a folder for the report")
     runs: list[RunTables] = []
+    verdicts: dict[str, Verdict] = {}
+    minutes: dict[str, list[dict]] = {}
     with tempfile.TemporaryDirectory(prefix="mhbp-report-", dir=work_dir) as scratch:
         for i, path in enumerate(inputs):
             for run in load_runs(Path(path), Path(scratch) / f"{i:03d}"):
                 run.source = _shown(Path(path))
                 runs.append(run)
+            if Path(path).suffix == ".mcap":
+                events, v = verdict_of_log(Path(path))
+                if v is not None:
+                    verdicts[events.header.run_id] = v
+                if events.header.experiment in MINUTE_CURVES:
+                    from recorders.reader import open_log
+
+                    minutes[events.header.run_id] = curves(open_log(Path(path)).events()).rows()
     runs.sort(key=lambda r: (r.experiment, r.run_id))
     figs = [compute(run) for run in runs]
     labels = _labels(figs)
-    markdown = render_markdown(runs, figs, labels)
+    minute_plots = {f.run_id: f"minutes_{_slug(label)}.png" for f, label in zip(figs, labels) if f.run_id in minutes}
+    markdown = render_markdown(runs, figs, labels, verdicts) + render_minutes(figs, labels, minutes, minute_plots)
     table = render_csv(figs)
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -144,7 +198,10 @@ def write_report(inputs: Sequence[Path], out_dir: Path = DEFAULT_OUT, *, work_di
         (staging / "report.md").write_text(markdown, encoding="utf-8")
         (staging / "report.csv").write_text(table, encoding="utf-8")
         plots.write_all(runs, figs, labels, staging)
-        names = ["report.md", "report.csv", *plots.PLOTS]
+        for f, label in zip(figs, labels):
+            if f.run_id in minute_plots:
+                plot_minutes(minutes[f.run_id], staging / minute_plots[f.run_id], f"{label}: per simulated minute")
+        names = ["report.md", "report.csv", *plots.PLOTS, *minute_plots.values()]
         for name in names:
             os.replace(staging / name, out_dir / name)
     finally:
@@ -155,7 +212,9 @@ def write_report(inputs: Sequence[Path], out_dir: Path = DEFAULT_OUT, *, work_di
         out_dir=out_dir,
         markdown=out_dir / "report.md",
         csv=out_dir / "report.csv",
-        plots=[out_dir / name for name in plots.PLOTS],
+        plots=[out_dir / name for name in (*plots.PLOTS, *minute_plots.values())],
         figures=figs,
         runs=runs,
+        verdicts=verdicts,
+        minutes=minutes,
     )
