@@ -1,11 +1,11 @@
 """The shipped logs ``data/logs/<experiment>.mcap``: which runs they are, and re-recording them.
 
 Every shipped log is the experiment's config with the scripted tutor, seed :data:`SEED` and the
-simulated length in :data:`SHIPPED` (``run.sim_seconds`` overridden). The lengths are a trade-off:
-long enough for the experiment's effect to show in the Decision Engine's log (similar states,
-paths, decisions), short enough that the logs stay small and that replaying all of them — which
-the reproducibility tests do — takes well under two minutes on a 2-core machine (the Decision
-Engine's path queries grow with the graph, so later, more capable experiments get fewer seconds).
+simulated length in :data:`SHIPPED` (``run.sim_seconds`` overridden). The lengths are long
+enough for each experiment's thesis claim (``mhbp/report/thesis_claims.py``) to hold not only
+on the shipped seed but on at least 4 of seeds 1-5 where the engines allow it
+(``bench/thesis_seeds.py`` records them; figures in BENCHMARKS.md), and short enough that the
+twelve logs stay at a few MB and replay in a few minutes on a 2-core machine.
 """
 
 from __future__ import annotations
@@ -27,23 +27,21 @@ SEED = 1
 """The seed of every shipped log."""
 
 SHIPPED: dict[str, float] = {
-    # no Decision Engine result of its own in the thesis: a short run shows every engine acting
-    "baseline": 10.0,
-    # experiments 1-4, 6 and 7: the thesis's Decision Engine cannot decide (no similar states);
-    # 15 s is 15 Decision cycles with babbling, brainstorming, tutor rewards (and pain from 7)
-    "experiment-01": 15.0,
-    "experiment-02": 15.0,
-    "experiment-03": 15.0,
-    "experiment-04": 15.0,
-    # more perception: similar states start to appear only after about 12 s
-    "experiment-05": 20.0,
-    "experiment-06": 15.0,
-    "experiment-07": 15.0,
-    # 8-11: similar states, paths and their values, decisions (or not) need the longer memory
-    "experiment-08": 25.0,
-    "experiment-09": 25.0,
-    "experiment-10": 25.0,
-    "experiment-11": 25.0,
+    # one simulated minute: 40-60 Decision cycles, enough for each claim on seeds 1-5
+    "baseline": 60.0,
+    "experiment-01": 60.0,
+    "experiment-02": 60.0,
+    "experiment-03": 60.0,
+    "experiment-04": 60.0,
+    "experiment-05": 60.0,
+    "experiment-06": 60.0,
+    "experiment-07": 60.0,
+    "experiment-08": 60.0,
+    "experiment-09": 60.0,
+    "experiment-10": 60.0,
+    # the tutor rewards only when exploration has brought the hand over the head: three minutes
+    # (the thesis ran three hours; see data/golden/thesis-scale/)
+    "experiment-11": 180.0,
 }
 """Experiment → simulated seconds of its shipped log."""
 

@@ -144,6 +144,28 @@ def test_shipped_headers_keep_their_bytes_and_run_ids(name: str) -> None:
     assert derived_run_id(header.experiment, dict(header.config), header.seed, header.body_sha256) == header.run_id
 
 
+@pytest.mark.parametrize("name", list(SHIPPED))
+def test_shipped_headers_are_of_the_present_form(name: str) -> None:
+    """The shipped logs (re-recorded for issue 12) carry the present form: no upgrade changes
+    them, they read back to the same config, and their run id is the hash of the logged config."""
+    path = LOGS_DIR / f"{name}.mcap"
+    header = open_log(path).header
+    assert "curiosity_reward" not in header.config["engines"]
+    assert header.config["decision"]["threshold_reading"] == "pseudocode"
+    assert upgrade_header_config(dict(header.config)) == header.config
+    assert config_from_dict(dict(header.config)).to_dict() == header.config
+    assert derived_run_id(header.experiment, dict(header.config), header.seed, header.body_sha256) == header.run_id
+
+
+def test_a_header_from_before_the_threshold_reading_reads_as_prose() -> None:
+    """Runs recorded before decision.threshold_reading followed the prose (a path beats -1)."""
+    base = load_config("baseline").to_dict()
+    old = dict(base, decision={k: v for k, v in base["decision"].items() if k != "threshold_reading"})
+    assert config_from_dict(old).decision.threshold_reading == "prose"
+    assert upgrade_header_config(old)["decision"]["threshold_reading"] == "prose"
+    assert "threshold_reading" not in old["decision"], "the logged dict itself is not changed"
+
+
 # ---------------------------------------------------------------------- a third-party engine, end to end
 
 
