@@ -159,7 +159,7 @@ def parse(src: Source, offset: int, opcode: int, body: bytes) -> Any:
             record = _PARSERS[opcode](stream)
         else:
             raise src.corrupt(offset, f"{opcode_name(opcode)} record (not written by mHBP)", NOT_A_LOG)
-    except (EndOfFile, struct.error):
+    except (EndOfFile, struct.error, OverflowError):  # OverflowError: a length field past what Python can index
         raise src.corrupt(offset, f"{opcode_name(opcode)} record is cut short or has a bad length field") from None
     except UnicodeDecodeError:
         raise src.corrupt(offset, f"{opcode_name(opcode)} record holds a string that is not UTF-8") from None

@@ -4,8 +4,9 @@ right hand was over the head, how many tutor rewards came, how many Decision cyc
 Hand over head is read from the logged ``JointStates`` (``run.joint_state_hz`` samples a
 second): the body's MJCF is posed with those motor positions at its initial root pose and the
 ``right_hand`` and ``head`` sites compared, so it is the task in the body's own frame (the
-scripted tutor looks at the world frame; the two differ only while the body is tilted). Each
-sample stands for ``1 / joint_state_hz`` seconds.
+scripted tutor looks at the world frame; the two differ only while the body is tilted). A
+minute's hand-over-head time is the share of its samples with the hand up, times 60 s (the
+samples come at about ``joint_state_hz``, not exactly: they follow the micro-action steps).
 
 :func:`summary` is what ``data/golden/experiment-11-3h.json`` holds: the event counts, a
 fingerprint over the events' canonical JSON, and the curves; :func:`prefix` is the same over the
@@ -30,13 +31,15 @@ MINUTE_NS = 60_000_000_000
 @dataclass
 class Minute:
     minute: int
-    hand_over_head_s: float = 0.0
+    samples: int = 0
+    over: int = 0
     tutor_rewards: int = 0
     decisions: int = 0
     cycles: int = 0
 
     def row(self) -> dict[str, Any]:
-        return {"minute": self.minute, "hand_over_head_s": round(self.hand_over_head_s, 3),
+        share = self.over / self.samples if self.samples else 0.0
+        return {"minute": self.minute, "hand_over_head_s": round(60.0 * share, 3), "joint_samples": self.samples,
                 "tutor_rewards": self.tutor_rewards, "decisions": self.decisions, "cycles": self.cycles}
 
 
@@ -96,7 +99,6 @@ def curves(events: Iterable[Event], *, until_ns: int | None = None) -> Curves:
 
         raise LogError("the run's first event is not its header (run_started)")
     poser = _HandOverHead(header)
-    hz = float(header.config.get("run", {}).get("joint_state_hz", 5.0)) or 5.0
     out = Curves()
     digest = hashlib.sha256()
     end = 0
@@ -112,8 +114,8 @@ def curves(events: Iterable[Event], *, until_ns: int | None = None) -> Curves:
         digest.update(b"\n")
         minute = _minute(out.minutes, event.t_ns // MINUTE_NS)
         if isinstance(event, JointStates):
-            if poser.over(event.positions):
-                minute.hand_over_head_s += 1.0 / hz
+            minute.samples += 1
+            minute.over += poser.over(event.positions)
         elif isinstance(event, FeedbackGiven) and event.source == "tutor" and event.value > 0:
             minute.tutor_rewards += 1
         elif isinstance(event, DecisionMade):

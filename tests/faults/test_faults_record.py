@@ -66,7 +66,7 @@ AT_SETUP = {
     "unknown out motor": (["unknown_motor.toml"], ["micro_actions.out_motors", "'RArmEIy'"]),
     "unknown focus motor": (["unknown_focus.toml"], ["perception.focus", "'NoSuchMotor'"]),
     "unknown tutor task": (["unknown_task.toml"], ["unknown scripted tutor task 'wave_hands'", "right_hand_above_head"]),
-    "body the tutor cannot look at": (["baseline", "--body", "one_motor.xml"], ["'one_motor'", "right_hand", "right_hand_above_head"]),
+    "body the tutor cannot look at": (["baseline", "--set", "tutor.task=right_hand_above_head", "--body", "one_motor.xml"], ["'one_motor'", "right_hand", "right_hand_above_head"]),
 }
 
 

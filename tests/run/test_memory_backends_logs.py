@@ -11,14 +11,14 @@ from mhbp.run.record import record, resolve_config
 from recorders.events import DecisionMade
 from recorders.reader import open_log
 
-DECIDING = ("experiment-05", "experiment-08", "experiment-09", "experiment-10", "experiment-11")
-"""Experiments whose shipped length already has cycles with candidate paths."""
+DECIDING = ("experiment-08", "experiment-09", "experiment-10", "experiment-11")
+"""Experiments with cycles with candidate paths within 30 s (experiment 5 has none, as the thesis's fig. 44)."""
 
 
 @pytest.mark.parametrize("name", list(SHIPPED))
 def test_inproc_and_neo4j_memories_record_the_same_bytes(name, tmp_path, neo4j_driver, neo4j_settings, cleanup, run_id,
                                                         monkeypatch) -> None:
-    seconds = SHIPPED[name] if name in DECIDING else min(SHIPPED[name], 8.0)
+    seconds = min(SHIPPED[name], 30.0 if name in DECIDING else 8.0)
     asked = {"inproc": 0, "neo4j": 0}
     for kind, cls in (("inproc", InProcessMemory), ("neo4j", Neo4jMemory)):
         monkeypatch.setattr(cls, "decision_inputs", _counting(cls.decision_inputs, asked, kind))

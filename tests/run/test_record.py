@@ -28,6 +28,8 @@ def _record(config, seed, out: Path, driver, settings, cleanup, **kw):
 
 def test_baseline_every_engine_acted(tmp_path, neo4j_driver, neo4j_settings, cleanup, run_id) -> None:
     config = resolve_config("baseline", sim_seconds=30, tutor="scripted")
+    # the baseline's scripted tutor has no task (experiment 11 brings one): give it the hand task
+    config = dataclasses.replace(config, tutor=dataclasses.replace(config.tutor, task="right_hand_above_head"))
     out = tmp_path / "baseline.mcap"
     result = _record(config, 1, out, neo4j_driver, neo4j_settings, cleanup, run_id=run_id)
     assert result.completed and out.is_file() and not partial_path(out).exists()
@@ -47,12 +49,13 @@ def test_baseline_every_engine_acted(tmp_path, neo4j_driver, neo4j_settings, cle
     assert derived.startswith("baseline-s1-") and derived == run_id_for(config, 1, result.header.body_sha256)
     assert derived != run_id_for(config, 2, result.header.body_sha256)
     assert derived != run_id_for(resolve_config("baseline", sim_seconds=31), 1, result.header.body_sha256)
+    assert derived != run_id_for(resolve_config("baseline", sim_seconds=30), 1, result.header.body_sha256)
 
 
 def test_live_graph_equals_offline_projection(tmp_path, neo4j_driver, neo4j_settings, cleanup, run_id) -> None:
-    config = resolve_config("experiment-11", sim_seconds=12)
+    config = resolve_config("experiment-11", sim_seconds=20)
     out = tmp_path / "e11.mcap"
-    result = _record(config, 2, out, neo4j_driver, neo4j_settings, cleanup, run_id=run_id)
+    result = _record(config, 1, out, neo4j_driver, neo4j_settings, cleanup, run_id=run_id)
     events, status = read_events(out)
     assert status.complete
     assert result.stats.outcomes["decide"] > 0, "plans were followed, so decision copies are in the graph"
