@@ -16,6 +16,7 @@ from mhbp.engines.curiosity import CuriosityConfig, CuriosityEngine
 from mhbp.engines.registry import ENGINES, GROUP
 from mhbp.errors import ConfigError, RegistryError
 from mhbp.replay.run import replay
+from mhbp.paths import LOGS_DIR
 from mhbp.replay.shipped import SHIPPED
 from mhbp.run.header import derived_run_id
 from mhbp.run.record import record, resolve_config
