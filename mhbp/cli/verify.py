@@ -6,9 +6,12 @@ from pathlib import Path
 
 import typer
 
+from mhbp.cli._errors import one_line_errors
 from mhbp.errors import LogError
+from mhbp.paths import LOGS_DIR
 
 
+@one_line_errors
 def verify_thesis(
     logs: list[Path] = typer.Argument(
         None,
@@ -21,8 +24,7 @@ def verify_thesis(
     log: ✔ or ✘, the experiment, and the evidence (the counts the check looked at). Exits 1 when
     any log breaks its experiment's claim, 0 when all hold. A log of a config the thesis has no
     claim for is listed as '–' and does not fail."""
-    from mhbp.paths import LOGS_DIR
-    from mhbp.report.thesis_claims import claim_for, verdict_of_log
+    from mhbp.report.thesis_claims import claim_for, verdict_of_log  # deferred: reads the engines and projections, only when run
 
     paths = list(logs or sorted(LOGS_DIR.glob("*.mcap")))
     if not paths:

@@ -125,7 +125,7 @@ def compute(run: RunTables) -> RunFigures:
 
 
 def _threshold(decision) -> float:
-    from mhbp.engines.paths import threshold
+    from mhbp.engines.paths import threshold  # deferred: the engines package is only needed for this figure
 
     return threshold(decision.cost_of_doing_nothing, decision.threshold_reading)
 

@@ -47,9 +47,9 @@ class _HandOverHead:
     """Poses the body with logged motor positions and compares the hand and head sites."""
 
     def __init__(self, header: RunStarted) -> None:
-        import mujoco
+        import mujoco  # deferred: the body only when poses are computed
 
-        from mhbp.body.model import load_body
+        from mhbp.body.model import load_body  # deferred: loads MuJoCo
 
         body_path = header.config.get("body", {}).get("path", "atlas")
         self.body = load_body(body_path)
@@ -95,7 +95,7 @@ def curves(events: Iterable[Event], *, until_ns: int | None = None) -> Curves:
     it = iter(events)
     header = next(it)
     if not isinstance(header, RunStarted):
-        from mhbp.errors import LogError
+        from mhbp.errors import LogError  # deferred: only on a bad log
 
         raise LogError("the run's first event is not its header (run_started)")
     poser = _HandOverHead(header)
@@ -163,10 +163,10 @@ def read_summary(path: Path) -> dict[str, Any]:
 
 def plot(rows: list[dict[str, Any]], out: Path, title: str) -> Path:
     """``out`` (PNG): hand over head seconds, tutor rewards and decisions per simulated minute."""
-    import matplotlib
+    import matplotlib  # deferred: heavy, only to draw
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # deferred: heavy, only to draw
 
     x = [r["minute"] for r in rows]
     fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)

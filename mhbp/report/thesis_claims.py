@@ -48,7 +48,7 @@ class RunEvents:
         it = iter(events)
         header = next(it, None)
         if not isinstance(header, RunStarted):
-            from mhbp.errors import LogError
+            from mhbp.errors import LogError  # deferred: only on a bad log
 
             raise LogError("the run's first event is not its header (run_started)")
         run = cls(header=header)
@@ -71,8 +71,8 @@ class RunEvents:
 
     def threshold(self) -> float:
         """The value a path had to beat in this run (``decision.threshold_reading``)."""
-        from mhbp.config.engine_tables import upgrade_header_config
-        from mhbp.engines.paths import threshold
+        from mhbp.config.engine_tables import upgrade_header_config  # deferred: config loads the engine registry
+        from mhbp.engines.paths import threshold  # deferred: the engines package only for this value
 
         d = upgrade_header_config(dict(self.config)).get("decision", {})
         return threshold(float(d.get("cost_of_doing_nothing", -1.0)), str(d.get("threshold_reading", "prose")))
@@ -164,7 +164,7 @@ def _exp05(run: RunEvents) -> Verdict:
 
 
 def _exp06(run: RunEvents) -> Verdict:
-    from projections.base import graph_options
+    from projections.base import graph_options  # deferred: only experiment 6's check needs it
 
     rel, created, generic = graph_options(run.config, "run header")
     created_n = sum(1 for p in run.perceptions if p.action_id is not None)
@@ -257,7 +257,7 @@ def verdict(run: RunEvents) -> Verdict | None:
 
 def verdict_of_log(path: Path) -> tuple[RunEvents, Verdict | None]:
     """Read a log and judge it (a truncated log is judged on the events it has)."""
-    from recorders.reader import open_log
+    from recorders.reader import open_log  # deferred: only when reading a log file
 
     run = RunEvents.of(open_log(path).events())
     return run, verdict(run)

@@ -182,7 +182,7 @@ def write_report(inputs: Sequence[Path], out_dir: Path = DEFAULT_OUT, *, work_di
                 if v is not None:
                     verdicts[events.header.run_id] = v
                 if events.header.experiment in MINUTE_CURVES:
-                    from recorders.reader import open_log
+                    from recorders.reader import open_log  # deferred: only for experiment-11 logs
 
                     minutes[events.header.run_id] = curves(open_log(Path(path)).events()).rows()
     runs.sort(key=lambda r: (r.experiment, r.run_id))
