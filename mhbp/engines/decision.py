@@ -209,7 +209,7 @@ class DecisionEngine:
         number = sum(1 for c in candidates[: chosen + 1] if c.start_state == path.start_state)
         return (
             f"decided to follow path number {number} starting in state {path.start_state}; "
-            f"path(policy)Value = {path.value!r} > pathsMaxValue ({self.threshold!r}); "
+            f"path(policy)Value = {path.value!r} > {self._limit_text()}; "
             f"{len(path.action_ids)} macro-action(s) to replay"
         )
 
@@ -218,8 +218,17 @@ class DecisionEngine:
             return NOT_FOUND
         if best <= self.threshold:
             return (
-                f"no path (policy) beats pathsMaxValue ({self.threshold!r}, from the cost of doing nothing "
-                f"{self.d.cost_of_doing_nothing!r}); "
+                f"no path (policy) beats {self._limit_text(beats=True)}; "
                 f"best path(policy)Value = {best!r} - CANNOT DECIDE based on experience"
             )
-        return "the paths (policies) above pathsMaxValue replay no macro-action - CANNOT DECIDE based on experience"
+        above = "the cost of doing nothing" if self.d.threshold_reading == "prose" else "pathsMaxValue"
+        return f"the paths (policies) above {above} replay no macro-action - CANNOT DECIDE based on experience"
+
+    def _limit_text(self, beats: bool = False) -> str:
+        """The threshold in a reason; a ``prose`` run (every log before the setting) keeps its words."""
+        cost = self.d.cost_of_doing_nothing
+        if self.d.threshold_reading == "prose":
+            return f"the cost of doing nothing ({cost!r})" if beats else f"cost of doing nothing ({cost!r})"
+        if beats:
+            return f"pathsMaxValue ({self.threshold!r}, from the cost of doing nothing {cost!r})"
+        return f"pathsMaxValue ({self.threshold!r})"
