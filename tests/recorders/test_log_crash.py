@@ -54,9 +54,12 @@ def _run_and_kill(tmp_path: Path, mode: str, seconds: float, report_at: int = -1
     path = tmp_path / f"{mode}.mcap"
     script = tmp_path / "child.py"
     script.write_text(CHILD)
+    root = Path(__file__).resolve().parents[2]
+    # a script's own folder heads its sys.path, so the child needs the repository root to import tests.*
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(root), os.environ.get("PYTHONPATH")]))}
     child = subprocess.Popen(
         [sys.executable, str(script), mode, str(path), str(seconds), str(report_at)],
-        stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, cwd=Path(__file__).resolve().parents[2],
+        stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, cwd=root, env=env,
     )
     try:
         line = child.stdout.readline().strip()  # the child has written what it says
