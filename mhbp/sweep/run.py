@@ -9,16 +9,14 @@ running tasks (their logs become ``.partial``), writes the manifest and shuts Ra
 
 from __future__ import annotations
 
-import signal
-import threading
 import time
-from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from mhbp.errors import MhbpError
+from mhbp.sweep.interrupt import sigint_flag
 from mhbp.sweep import manifest as mf
 from mhbp.sweep.execute import RayInfo, SweepError, TaskRunner, ray_session
 from mhbp.sweep.tasks import SweepPlan
@@ -107,26 +105,6 @@ class _Progress:
             self._echo(text)
 
 
-@contextmanager
-def _ctrl_c() -> Iterator[Callable[[], bool]]:
-    """First Ctrl-C sets a flag (stop cleanly); a second one raises ``KeyboardInterrupt``."""
-    flag = threading.Event()
-    if threading.current_thread() is not threading.main_thread():
-        yield flag.is_set
-        return
-
-    def handler(signum: int, frame: Any) -> None:
-        if flag.is_set():
-            raise KeyboardInterrupt
-        flag.set()
-
-    previous = signal.signal(signal.SIGINT, handler)
-    try:
-        yield flag.is_set
-    finally:
-        signal.signal(signal.SIGINT, previous)
-
-
 def run_sweep(
     plan: SweepPlan,
     out_dir: Path,
@@ -197,7 +175,7 @@ def run_sweep(
                    running=len(runner.in_flight) if runner else 0, failed=failed)
 
     if queue:
-        with _ctrl_c() as interrupted, ray_session(workers, address) as info:
+        with sigint_flag() as interrupted, ray_session(workers, address) as info:
             result.ray = info
             echo(f"ray: {info.address}, {info.cpus} CPU(s) for tasks (started in {info.start_seconds:.1f} s); "
                  f"{len(queue)} task(s) to record into {out_dir}")

@@ -10,18 +10,15 @@ from __future__ import annotations
 
 import hashlib
 import os
-import signal
 import socket
 import tempfile
-import threading
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from mhbp.errors import MhbpError
+from mhbp.sweep.interrupt import sigint_flag
 
 
 @dataclass(frozen=True)
@@ -60,29 +57,6 @@ def _one_line(exc: BaseException) -> str:
     return text if isinstance(exc, MhbpError) else f"{type(exc).__name__}: {text}"
 
 
-@contextmanager
-def _cancel_flag() -> Iterator[Callable[[], bool]]:
-    """``ray.cancel()`` sends the worker SIGINT: the first one sets a flag that the recording polls at
-    each micro-action (its log then ends with RunEnded "interrupted", as Ctrl-C does for
-    'mhbp record'), wherever it arrives (a KeyboardInterrupt inside the Neo4j driver or the log
-    writer would leave them broken); a second one raises ``KeyboardInterrupt``."""
-    flag = threading.Event()
-    if threading.current_thread() is not threading.main_thread():
-        yield flag.is_set
-        return
-
-    def handler(signum: int, frame: Any) -> None:
-        if flag.is_set():
-            raise KeyboardInterrupt
-        flag.set()
-
-    previous = signal.signal(signal.SIGINT, handler)
-    try:
-        yield flag.is_set
-    finally:
-        signal.signal(signal.SIGINT, previous)
-
-
 def run_task(spec: TaskSpec, scratch: str | None = None) -> TaskOutcome:
     """Record ``spec`` and return its log; an error becomes a ``failed`` outcome, never an exception."""
     # deferred: runs in a Ray worker: the recorder and MuJoCo load there, not in the driver
@@ -104,7 +78,9 @@ def run_task(spec: TaskSpec, scratch: str | None = None) -> TaskOutcome:
                 wall_seconds=time.perf_counter() - start, sim_seconds=sim, error=error,
             )
 
-        with _cancel_flag() as cancelled:
+        # ray.cancel() sends SIGINT: a flag the recording polls at each micro-action, so a cancel never
+        # lands as a KeyboardInterrupt inside the Neo4j driver or the log writer
+        with sigint_flag() as cancelled:
             try:
                 mine = current_versions()
                 if mine != spec.versions:
