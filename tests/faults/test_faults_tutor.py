@@ -24,6 +24,7 @@ from projections.fingerprint import graph_drop
 from recorders.events import FeedbackGiven, InputRejected
 from recorders.reader import open_log, read_events
 from tests.harness import neo4j_env, run, spawn
+from tests.factories.tutor_socket import exchange as _raw
 
 
 def _tutor_dir(home: Path) -> Path:
@@ -67,16 +68,6 @@ def test_tutor_with_a_stale_or_broken_announce_file(tmp_path: Path) -> None:
     announce.write_text("{half a json")
     line = run("tutor", "reward", "5", env={"XDG_DATA_HOME": str(tmp_path)}).one_error_line()
     assert f"cannot read the tutor file {announce}" in line
-
-
-def _raw(port: int, data: bytes) -> dict:
-    with socket.create_connection(("127.0.0.1", port), timeout=10) as conn:
-        conn.sendall(data)
-        conn.shutdown(socket.SHUT_WR)
-        reply = b""
-        while chunk := conn.recv(4096):
-            reply += chunk
-    return json.loads(reply)
 
 
 @pytest.mark.mujoco  # a real recording in a child process

@@ -11,6 +11,7 @@ from mhbp.run.tutor import send_reward
 from projections.fingerprint import graph_drop
 from recorders.events import FeedbackGiven, InputRejected, RunEnded
 from recorders.reader import read_events
+from tests.factories.tutor_socket import exchange as _send_raw
 
 
 def test_tutor_reward_and_rejection_land_in_the_log(tmp_path, neo4j_driver, neo4j_settings, run_id) -> None:
@@ -95,16 +96,6 @@ def test_a_message_queued_at_the_end_of_the_run_is_logged(tmp_path, neo4j_driver
         assert again.read_bytes() == out.read_bytes()
     finally:
         graph_drop(neo4j_driver, neo4j_settings.database, result.header.run_id)
-
-
-def _send_raw(port: int, data: bytes) -> dict:
-    with socket.create_connection(("127.0.0.1", port), timeout=10) as conn:
-        conn.sendall(data)
-        conn.shutdown(socket.SHUT_WR)
-        reply = b""
-        while chunk := conn.recv(4096):
-            reply += chunk
-    return json.loads(reply)
 
 
 def test_a_retried_reward_is_logged_once_and_a_flood_as_a_few_counted_events(tmp_path, neo4j_driver, neo4j_settings, run_id) -> None:

@@ -5,7 +5,6 @@ aggregated events, and two recordings announce themselves in two files."""
 
 from __future__ import annotations
 
-import json
 import socket
 import threading
 from pathlib import Path
@@ -18,16 +17,7 @@ from mhbp.run.tutor_announce import find_announce
 from mhbp.run.tutor_limits import BURST, MAX_LOGGED, RejectionGate
 from mhbp.run.tutor_protocol import MAX_MESSAGE_BYTES, TutorRejected, TutorReward, build_message
 from tests.harness import wait_until
-
-
-def _exchange(port: int, data: bytes) -> dict:
-    with socket.create_connection(("127.0.0.1", port), timeout=10) as conn:
-        conn.sendall(data)
-        conn.shutdown(socket.SHUT_WR)
-        reply = b""
-        while chunk := conn.recv(4096):
-            reply += chunk
-    return json.loads(reply)
+from tests.factories.tutor_socket import exchange as _exchange
 
 
 def _drain(server: TutorServer) -> list:
