@@ -130,12 +130,21 @@ def _neo4j_env(cfg: ServerConfig) -> dict[str, str]:
     return env
 
 
+def new_password() -> str:
+    """A fresh password of 192 random bits, in hex.
+
+    Hex, because the admin tool reads it from an ``@file`` as a command-line argument: a password that
+    began with ``-`` (one ``token_urlsafe`` in 64) was taken for an option and failed the first start.
+    """
+    return secrets.token_hex(24)
+
+
 def _initialise(cfg: ServerConfig, java: Path, install: Install) -> None:
     """First start (or after reset): generate the password and set it offline."""
     cfg.password_file.unlink(missing_ok=True)
     fd = os.open(cfg.password_file, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
     with os.fdopen(fd, "w", encoding="utf-8") as out:
-        out.write(secrets.token_urlsafe(24) + "\n")
+        out.write(new_password() + "\n")
     os.chmod(cfg.password_file, 0o600)
     # "@file" makes the admin tool read the password from the file: it never appears in argv or a log.
     cmd = [str(java), "-cp", install.classpath, "org.neo4j.cli.AdminTool", "dbms", "set-initial-password", f"@{cfg.password_file}"]
