@@ -176,6 +176,46 @@ class TaskRunner:
         return outcomes
 
 
+@contextmanager
+def in_process_session() -> Iterator[RayInfo]:
+    """What :func:`ray_session` gives, for tasks run one at a time in this process (no Ray)."""
+    yield RayInfo(address="in-process", cpus=1, start_seconds=0.0)
+
+
+class InProcessRunner:
+    """:class:`TaskRunner`'s interface over this process: one task at a time, run by :meth:`wait`.
+
+    The task's own SIGINT flag (:func:`run_task`) takes the first Ctrl-C and ends its recording
+    cleanly; :attr:`stopped` then tells the driver to submit nothing more."""
+
+    def __init__(self) -> None:
+        self.slots = 1
+        self.in_flight: dict[int, TaskSpec] = {}
+        self.stopped = False
+
+    def submit(self, spec: TaskSpec) -> None:
+        self.in_flight[spec.index] = spec
+
+    def has_room(self) -> bool:
+        return not self.in_flight
+
+    def wait(self, timeout: float) -> list[TaskOutcome]:
+        """Run the submitted task to its end (``timeout`` does not apply: nothing else runs meanwhile)."""
+        outcomes = [run_task(spec) for spec in self.in_flight.values()]
+        self.in_flight.clear()
+        self.stopped = self.stopped or any(o.status == "interrupted" for o in outcomes)
+        return outcomes
+
+    def cancel_all(self, force: bool = False) -> None:
+        """Nothing runs between two calls of :meth:`wait`: nothing to cancel."""
+
+    def drain(self, timeout: float) -> list[TaskOutcome]:
+        outcomes = [TaskOutcome(index=s.index, run_id=s.run_id, status="interrupted", error="not started")
+                    for s in self.in_flight.values()]
+        self.in_flight.clear()
+        return outcomes
+
+
 def run_in_process(specs: Sequence[TaskSpec]) -> list[TaskOutcome]:
     """The same tasks one after another in this process, without Ray (the benchmark's baseline)."""
     return [run_task(spec) for spec in specs]

@@ -18,7 +18,7 @@ from typing import Any
 from mhbp.errors import MhbpError
 from mhbp.sweep.interrupt import sigint_flag
 from mhbp.sweep import manifest as mf
-from mhbp.sweep.execute import RayInfo, SweepError, TaskRunner, ray_session
+from mhbp.sweep.execute import InProcessRunner, RayInfo, SweepError, TaskRunner, in_process_session, ray_session
 from mhbp.sweep.tasks import SweepPlan
 from mhbp.sweep.worker import TaskOutcome, TaskSpec
 from recorders.versions import current_versions
@@ -57,11 +57,11 @@ class SweepResult:
         return out
 
 
-def specs_for(plan: SweepPlan, indices: Sequence[int]) -> list[TaskSpec]:
-    """The worker specs of the plan's tasks at ``indices``."""
+def specs_for(plan: SweepPlan, indices: Sequence[int], graph: str = "live") -> list[TaskSpec]:
+    """The worker specs of the plan's tasks at ``indices`` (``graph``: when each builds its Neo4j graph)."""
     versions = current_versions()
     return [
-        TaskSpec(index=t.index, run_id=t.run_id, seed=t.seed, config=t.config.to_dict(), versions=versions)
+        TaskSpec(index=t.index, run_id=t.run_id, seed=t.seed, config=t.config.to_dict(), versions=versions, graph=graph)
         for t in (plan.tasks[i] for i in indices)
     ]
 
@@ -69,7 +69,7 @@ def specs_for(plan: SweepPlan, indices: Sequence[int]) -> list[TaskSpec]:
 class _Progress:
     """The bar over tasks (done / running / failed, ETA) on stderr, or nothing."""
 
-    def __init__(self, enabled: bool, total: int, echo: Callable[[str], None]) -> None:
+    def __init__(self, enabled: bool, total: int, echo: Callable[[str], None], label: str = "sweep") -> None:
         self._echo = echo
         self._bar = None
         if enabled:
@@ -78,7 +78,7 @@ class _Progress:
             from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
             self._bar = Progress(
-                TextColumn("[bold]sweep"), BarColumn(), MofNCompleteColumn(),
+                TextColumn(f"[bold]{label}"), BarColumn(), MofNCompleteColumn(),
                 TextColumn("done {task.fields[done]} · running {task.fields[running]} · failed {task.fields[failed]}"),
                 TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
                 console=Console(stderr=True), transient=False,
@@ -116,16 +116,25 @@ def run_sweep(
     echo: Callable[[str], None] = print,
     order: Sequence[int] | None = None,
     stop: Callable[[], bool] | None = None,
+    graph: str = "live",
+    in_process: bool = False,
+    label: str = "sweep",
 ) -> SweepResult:
     """Run ``plan`` into ``out_dir``; see the module docstring.
 
     ``order`` submits the tasks in another order (their logs do not depend on it); ``stop`` is
-    polled like Ctrl-C (tests use it to interrupt a sweep). Raises :class:`SweepFailed` when a
-    task failed and :class:`SweepInterrupted` when stopped, after the manifest is written."""
+    polled like Ctrl-C (tests use it to interrupt a sweep). ``graph`` is each task's
+    ``mhbp record --graph`` (the logs are the same whichever). ``in_process`` runs the tasks one
+    after another in this process instead of on Ray (``workers`` must be 1; same logs);
+    ``label`` names the progress bar. Raises :class:`SweepFailed` when a task failed and
+    :class:`SweepInterrupted` when stopped, after the manifest is written."""
     wall0 = time.perf_counter()
     out_dir = Path(out_dir)
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise SweepError(f"--workers {workers!r} must be a whole number >= 1")
+    if in_process and (workers != 1 or address is not None):
+        raise SweepError(f"in-process tasks run one at a time here: --workers {workers}{' and --address' if address else ''} cannot apply",
+                         hint="use --workers 1 without --address, or let Ray run them")
     mf.check_folder(out_dir, plan, resume)
     out_dir.mkdir(parents=True, exist_ok=True)
     doc = mf.new_manifest(plan, workers=workers, address=address)
@@ -145,7 +154,7 @@ def run_sweep(
     mf.save(out_dir, doc)
     if result.reused:
         echo(f"resuming: {len(result.reused)} of {len(entries)} task(s) already have a complete log in {out_dir}")
-    queue = list(reversed(specs_for(plan, todo)))  # pop() from the end takes them in order
+    queue = list(reversed(specs_for(plan, todo, graph)))  # pop() from the end takes them in order
 
     def finish(outcome: TaskOutcome, bar: _Progress) -> None:
         entry = entries[outcome.index]
@@ -168,20 +177,28 @@ def run_sweep(
                 bar.line(f"failed {outcome.run_id}: {entry['error']}")
         mf.save(out_dir, doc)
 
-    def show(bar: _Progress, runner: TaskRunner | None) -> None:
+    def show(bar: _Progress, runner: TaskRunner | InProcessRunner | None) -> None:
         statuses = [e["status"] for e in entries]
         done, failed = statuses.count("done"), statuses.count("failed")
         bar.update(finished=len(entries) - statuses.count("pending"), done=done,
                    running=len(runner.in_flight) if runner else 0, failed=failed)
 
     if queue:
-        with sigint_flag() as interrupted, ray_session(workers, address) as info:
+        session = in_process_session() if in_process else ray_session(workers, address)
+        with sigint_flag() as interrupted, session as info:
             result.ray = info
-            echo(f"ray: {info.address}, {info.cpus} CPU(s) for tasks (started in {info.start_seconds:.1f} s); "
-                 f"{len(queue)} task(s) to record into {out_dir}")
-            stopping = (lambda: interrupted() or stop()) if stop is not None else interrupted
-            runner = TaskRunner(info.cpus)
-            with _Progress(progress, len(entries), echo) as bar:
+            if in_process:
+                echo(f"in this process, one at a time: {len(queue)} task(s) to record into {out_dir}")
+            else:
+                echo(f"ray: {info.address}, {info.cpus} CPU(s) for tasks (started in {info.start_seconds:.1f} s); "
+                     f"{len(queue)} task(s) to record into {out_dir}")
+            runner: TaskRunner | InProcessRunner = InProcessRunner() if in_process else TaskRunner(info.cpus)
+            checks = [interrupted, *([stop] if stop is not None else []), *([lambda: runner.stopped] if in_process else [])]
+
+            def stopping() -> bool:
+                return any(check() for check in checks)
+
+            with _Progress(progress, len(entries), echo, label) as bar:
                 show(bar, runner)
                 try:
                     while (queue and not stopping()) or runner.in_flight:
@@ -191,6 +208,7 @@ def run_sweep(
                             spec = queue.pop()
                             entries[spec.index]["status"] = "running"
                             runner.submit(spec)
+                        show(bar, runner)
                         for outcome in runner.wait(0.25):
                             finish(outcome, bar)
                         show(bar, runner)

@@ -32,6 +32,9 @@ class TaskSpec:
     """``RunConfig.to_dict()`` of the task."""
     versions: dict[str, str]
     """The client's byte-relevant versions; a worker with others refuses (its log would differ)."""
+    graph: str = "live"
+    """When the task's Neo4j graph is built (``mhbp record --graph``): ``live``, ``after`` or ``none``;
+    the log is the same whichever."""
 
 
 @dataclass
@@ -90,7 +93,7 @@ def run_task(spec: TaskSpec, scratch: str | None = None) -> TaskOutcome:
                 config = config_from_dict(spec.config, where=f"task {spec.run_id}: config")
                 if cancelled():
                     return outcome("interrupted", "cancelled before it started")
-                result = record(config, spec.seed, out=out, handle_sigint=False, stop=cancelled)
+                result = record(config, spec.seed, out=out, handle_sigint=False, stop=cancelled, graph=spec.graph)
             except KeyboardInterrupt:  # a second cancel, or one outside the main thread
                 return outcome("interrupted", "interrupted")
             except Exception as exc:  # noqa: BLE001 - every error is one line in the sweep's report

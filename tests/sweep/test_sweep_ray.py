@@ -91,6 +91,22 @@ def test_one_worker_in_reverse_order_gives_the_same_bytes(plan, reference, tmp_p
     assert _logs(out) == logs
 
 
+def test_in_process_without_a_graph_gives_the_same_bytes(plan, reference, tmp_path) -> None:
+    """No Ray and no Neo4j graph (``graph="none"``: what ``mhbp benchmark learning --workers 1`` runs):
+    the same logs, and the manifest says where they ran."""
+    _, logs = reference
+    out = tmp_path / "inproc"
+    lines: list[str] = []
+    result = run_sweep(plan, out, workers=1, progress=False, echo=lines.append, in_process=True, graph="none")
+    assert result.ray is not None and result.ray.address == "in-process"
+    assert result.recorded == [t.run_id for t in plan.tasks]
+    assert _logs(out) == logs
+    assert any(line.startswith("in this process, one at a time: 4 task(s)") for line in lines)
+    with pytest.raises(Exception, match="one at a time"):
+        run_sweep(plan, tmp_path / "never", workers=2, progress=False, echo=lambda _: None, in_process=True)
+    assert not (tmp_path / "never").exists()
+
+
 def test_an_interrupted_sweep_resumes_and_records_only_the_missing_tasks(plan, reference, tmp_path) -> None:
     _, logs = reference
     out = tmp_path / "resumed"
