@@ -161,7 +161,7 @@ class PerceptionRecorded(Event):
     action_id: int | None = None
     """The macro-action whose micro-action caused this reading (a ``CREATED`` relationship)."""
     source: str = "motor"
-    """``motor`` or ``sensor``."""
+    """``motor``, ``sensor`` or ``task`` (a task's target, given by the environment)."""
 
 
 @dataclass(frozen=True)
@@ -174,7 +174,7 @@ class FeedbackGiven(Event):
     reward_id: int
     value: float
     source: str
-    """``tutor``, ``pain``, ``painless`` or ``intrinsic``."""
+    """``tutor``, ``pain``, ``painless``, ``intrinsic`` or ``task`` (a task check's reward)."""
     note: str = ""
     action_id: int | None = None
     """The macro-action the feedback is about, when known (pain and painless rewards)."""
@@ -252,6 +252,41 @@ class InputRejected(Event):
 
 
 @dataclass(frozen=True)
+class EpisodeStarted(Event):
+    """The task environment started an episode (``[task]``, ``mhbp.tasks``): it set the right arm to a
+    low pose. Learners must not read it (it is the environment's record, not a perception)."""
+
+    KIND: ClassVar[str] = "episode_started"
+    TOPIC: ClassVar[str] = "/mhbp/task/episode"
+
+    episode: int
+    """Episode number, from 0."""
+    task: str
+    """The task kind (``arm-over-head``, ``arm-over-head-distractor``, ``reach``)."""
+    pose: int
+    """Index of the low pose in the task's table."""
+    positions: dict[str, float]
+    """Joint name → the position the environment set (radians)."""
+    target: tuple[float, ...] = ()
+    """``reach``: the target (x, y, z in metres); empty for the other tasks."""
+
+
+@dataclass(frozen=True)
+class TaskChecked(Event):
+    """One check of the task within an episode (whether it held, and the reward the check gave)."""
+
+    KIND: ClassVar[str] = "task_checked"
+    TOPIC: ClassVar[str] = "/mhbp/task/check"
+
+    episode: int
+    check: int
+    """1 .. checks per episode."""
+    holds: bool
+    reward: float
+    """What the check gave (the ``FeedbackGiven`` with source ``task`` that follows it), 0.0 if nothing."""
+
+
+@dataclass(frozen=True)
 class RunEnded(Event):
     """Last message of a complete run."""
 
@@ -274,6 +309,8 @@ EVENT_TYPES: dict[str, type[Event]] = {
         DecisionMade,
         JointStates,
         InputRejected,
+        EpisodeStarted,
+        TaskChecked,
         RunEnded,
     )
 }

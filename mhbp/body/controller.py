@@ -202,6 +202,24 @@ class Controller:
         self._run(self._micro_steps + extra_steps)
         return events
 
+    def set_pose(self, positions: dict[str, float]) -> None:
+        """Put motors at ``positions`` now (an environment's reset, ``mhbp.tasks``): joint position,
+        zero joint velocity, the motor's target and the remembered position; no time passes.
+        A position outside a motor's range is refused (:class:`BodyError`)."""
+        data = self.body.data
+        for name, value in positions.items():
+            self._motor(name, "set_pose()")
+            lo, hi = self.ranges[name]
+            if not (math.isfinite(value) and lo <= value <= hi):
+                raise BodyError(f"set_pose(): {name} = {value!r} is outside the motor's range [{lo}, {hi}]")
+        for name, value in positions.items():
+            joint = self._joint[name]
+            data.qpos[joint.qposadr] = float(value)
+            data.qvel[joint.dofadr] = 0.0
+            self._set_target(name, float(value))
+            self._memory[name] = float(value)
+        mujoco.mj_forward(self.body.model, data)
+
     def advance(self, seconds: float) -> None:
         """Step the simulation for ``seconds`` (rounded to whole steps) with no action."""
         self._run(self._steps_for(seconds, "advance() seconds"))

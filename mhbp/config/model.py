@@ -7,7 +7,8 @@ rebuilds it from there (``mhbp.config.schema.config_from_dict``, as strict as a 
 
 Sections map one-to-one to TOML tables: ``[run]``, ``[body]``, ``[micro_actions]``,
 ``[pain]``, ``[perception]``, ``[babbling]``, ``[brainstorm]``, ``[tutor]``,
-``[decision]``, ``[graph]``, ``[engines]`` (with one table per engine, ``[engines.<name>]``).
+``[decision]``, ``[graph]``, ``[engines]`` (with one table per engine, ``[engines.<name>]``),
+``[task]`` (an episodic task of the environment, ``mhbp.tasks``; ``kind = "none"`` by default).
 
 Every numeric field has a documented range (``ranged(default, low, high)``, a
 :class:`~mhbp.config.fields.Range` in the field's metadata; ``mhbp experiments show`` prints it
@@ -221,6 +222,37 @@ class GraphSection:
     """Experiment 6: ``GenericSEQUENCE`` through Action, State and Reward nodes in time order."""
 
 
+TASK_KINDS = ("none", "arm-over-head", "arm-over-head-distractor", "reach")
+"""The episodic tasks of ``[task] kind`` (``mhbp.tasks``)."""
+TASK_REWARDS = ("task", "shuffled")
+"""How a task check rewards (``[task] rewards``)."""
+
+
+@dataclass(frozen=True)
+class TaskSection:
+    """An episodic task the environment runs (``mhbp.tasks``): resets, checks and rewards, logged as events."""
+
+    kind: str = "none"
+    """``none`` (no task: nothing changes), ``arm-over-head`` (right hand above the head),
+    ``arm-over-head-distractor`` (the same; its benchmark preset adds pain, painless rewards and
+    probability 0.5) or ``reach`` (right hand within ``reach_radius`` of a target given as perceptions)."""
+    episode_seconds: float = ranged(20.0, 0.01, 86_400.0)
+    """Length of one episode; each starts by setting the right arm to one of the task's low poses."""
+    check_seconds: float = ranged(1.0, 0.01, 86_400.0)
+    """Time between two checks of the task within an episode (the first one after ``check_seconds``)."""
+    reward: float = ranged(10.0, -1_000.0, 1_000.0)
+    """Reward a check gives when the task holds (a ``FeedbackGiven`` with source ``task``)."""
+    probability: float = ranged(1.0, 0, 1.0)
+    """Chance that a check whose task holds rewards (the distractor preset sets 0.5)."""
+    rewards: str = "task"
+    """``task`` (reward when the task holds) or ``shuffled`` (reward with probability ``shuffled_rate``
+    at each check, whether the task holds or not: rewards at a rate but not tied to the task)."""
+    shuffled_rate: float = ranged(0.5, 0, 1.0)
+    """Chance of a reward per check with ``rewards = "shuffled"``."""
+    reach_radius: float = ranged(0.15, 0.001, 10.0)
+    """``reach``: the task holds while the right-hand site is within this distance (m) of the target."""
+
+
 @dataclass(frozen=True)
 class RunConfig:
     """A fully resolved run config."""
@@ -240,6 +272,7 @@ class RunConfig:
     decision: DecisionSection = field(default_factory=DecisionSection)
     graph: GraphSection = field(default_factory=GraphSection)
     engines: EnginesSection = field(default_factory=EnginesSection)
+    task: TaskSection = field(default_factory=TaskSection)
     thesis_result: str = ""
     """What the thesis reported for this experiment (not inherited from the parent); the report
     prints it next to what a run shows."""
@@ -249,13 +282,17 @@ class RunConfig:
         engine's settings are a table of ``engines`` named after the engine.
 
         Settings that choose only how a run is computed, never its events (``decision.memory``),
-        are left out, so the header (and the run id) is the same whichever is chosen."""
+        are left out, so the header (and the run id) is the same whichever is chosen. A ``[task]``
+        of kind ``none`` is left out too: a run without a task has the header (and run id) it had
+        before tasks existed, and a header without the section reads the defaults."""
         data = _plain(dataclasses.asdict(self))
         data["engines"].pop("tables")
         for name, settings in self.engines.tables:
             data["engines"][name] = _plain(dataclasses.asdict(settings))
         for section, key in HOW_NOT_WHAT:
             data[section].pop(key, None)
+        if self.task == TaskSection():
+            data.pop("task")
         return data
 
 

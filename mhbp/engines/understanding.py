@@ -7,7 +7,8 @@ Sources:
 * pain: a clipped move becomes a ``pain.penalty`` Reward, but only when ``pain.recorded`` (the
   thesis did not record pain before experiment 7);
 * painless moves: a move without pain earns ``pain.painless_reward`` when it is > 0 (experiment 9);
-* a human tutor's message from the socket (``mhbp tutor reward``).
+* a human tutor's message from the socket (``mhbp tutor reward``);
+* an episodic task's check (``[task]``, ``mhbp.tasks``): :meth:`UnderstandingEngine.from_task`.
 """
 
 from __future__ import annotations
@@ -112,6 +113,10 @@ class UnderstandingEngine:
     def from_tutor(self, now_ns: int, value: float, note: str = "") -> FeedbackGiven:
         """A human tutor's reward (from the socket), applied at ``now_ns``."""
         return self._reward(now_ns, float(value), "tutor", note)
+
+    def from_task(self, now_ns: int, value: float, note: str = "") -> FeedbackGiven:
+        """A task check's reward (the environment of ``[task]`` decides it), applied at ``now_ns``."""
+        return self._reward(now_ns, float(value), "task", note)
 
     def _reward(self, t_ns: int, value: float, source: str, note: str, action_id: int | None = None) -> FeedbackGiven:
         return FeedbackGiven(t_ns=t_ns, reward_id=self.ctx.ids.next(), value=float(value), source=source, note=note, action_id=action_id)

@@ -6,14 +6,17 @@ what happened counted in :mod:`mhbp.run.stats`; this module is the loop, its que
 Each loop step happens at one simulation instant ``now`` and always moves time forward:
 
 1. external (tutor) input received since the previous step is applied (deterministic point);
-2. due timers fire, in a fixed order: joint states, scripted tutor, babbling, brainstorm,
-   Decision Engine (the baseline's babbling and brainstorm timers are not coordinated with the
+2. due timers fire, in a fixed order: the task environment (``[task]``, :mod:`mhbp.tasks`: episode
+   resets and checks), joint states, scripted tutor, babbling, brainstorm, Decision Engine, then
+   the extra engines (the baseline's babbling and brainstorm timers are not coordinated with the
    Decision Engine, as in the thesis);
 3. the controller executes one micro-action of the current macro-action (taking
    ``run.micro_action_seconds``), or, with nothing queued, the simulation advances to the next
    timer.
 
-Every event goes to the log writer, then to the engines' episode memory and the live graph
+Every event goes to the log writer, then to the engines' episode memory, then to every extra
+engine that has ``on_event(index, event)`` (the learner hook: a learner sees each event as it is
+logged, and perceives through ``PerceptionRecorded`` and ``FeedbackGiven`` only), then the live graph
 projector; the memory is synced (``EpisodeMemory.sync``) before any engine reads it (Decision
 cycle, drift check, brainstorm pick), so what an engine sees after event *k* is the offline
 projection of the first *k* events, whichever backend (``decision.memory``) serves it.
@@ -44,6 +47,7 @@ from mhbp.run.stats import AgentStats
 from mhbp.run.timers import NS, ORDER, Timers, extra_timer, ns
 from mhbp.run.tutor_protocol import TutorRejected, TutorReward
 from mhbp.seeding import named_stream
+from mhbp.tasks.environment import TaskEnvironment
 from recorders.events import (
     Event,
     InputRejected,
@@ -132,6 +136,11 @@ class Agent:
         self.understanding = engines.understanding
         self.decision: Any = engines.decision
         self.extra: list[tuple[str, Any]] = engines.extra
+        self._learners: list[Callable[[int, Event], None]] = [
+            engine.on_event for _, engine in self.extra if callable(getattr(engine, "on_event", None))
+        ]
+        """The extra engines' ``on_event(index, event)`` hooks, in ``engines.extra`` order."""
+        self.task = TaskEnvironment(config, seed, controller, self.ids, self.understanding.from_task)
 
         self._urgent: deque[_Job] = deque()
         self._timed: deque[_Job] = deque()
@@ -187,6 +196,8 @@ class Agent:
 
     def _emit_indexed(self, index: int, event: Event) -> None:
         self.memory.process_event(index, event)
+        for learner in self._learners:
+            learner(index, event)
         self.projector.process_event(index, event)
         self.stats.count(event)
 
@@ -230,6 +241,10 @@ class Agent:
             return
         self.memory.sync()
         self._queue_action(list(engine.tick(now)), urgent=False)
+
+    def _tick_task(self, now: int) -> None:
+        self._emit_all(self.task.fire(now))
+        self.timers.at("task", self.task.next_due())
 
     def _tick_joints(self, now: int) -> None:
         self._emit(self.controller.joint_states())

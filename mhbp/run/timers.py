@@ -1,7 +1,7 @@
 """The agent loop's timers: which engine is due when, on simulation time (integer nanoseconds).
 
-Built-in timers fire in the fixed order of :data:`ORDER` (joint states, scripted tutor, babbling,
-brainstorm, Decision Engine), then each extra engine in ``engines.extra`` order. A timer that is
+Built-in timers fire in the fixed order of :data:`ORDER` (the task environment, joint states,
+scripted tutor, babbling, brainstorm, Decision Engine), then each extra engine in ``engines.extra`` order. A timer that is
 not scheduled (its engine disabled, its interval 0) never fires; a missed tick is skipped, not
 bunched (:func:`next_after`).
 """
@@ -13,7 +13,7 @@ from collections.abc import Iterable
 from mhbp.config.model import RunConfig
 
 NS = 1_000_000_000
-ORDER = ("joints", "tutor", "babbling", "brainstorm", "decision")
+ORDER = ("task", "joints", "tutor", "babbling", "brainstorm", "decision")
 """The built-in timers in firing order."""
 
 
@@ -43,6 +43,8 @@ class Timers:
     def __init__(self, config: RunConfig, *, decision: bool, extra: Iterable[str]) -> None:
         c = config
         self.due: dict[str, int] = {}
+        if c.task.kind != "none":
+            self.due["task"] = 0  # the environment says when it is due next (``at``)
         if c.run.joint_state_hz > 0:
             self.due["joints"] = 0
         if c.tutor.kind == "scripted" and c.tutor.interval_seconds > 0:
@@ -68,6 +70,13 @@ class Timers:
     def every(self, name: str, period_ns: int, now: int) -> None:
         """Timer ``name`` fires again on its fixed grid (``due + k * period``), after ``now``."""
         self.due[name] = next_after(self.due[name], period_ns, now)
+
+    def at(self, name: str, t_ns: int | None) -> None:
+        """Timer ``name`` fires next at ``t_ns`` (None: never again)."""
+        if t_ns is None:
+            self.due.pop(name, None)
+        else:
+            self.due[name] = t_ns
 
     def after(self, name: str, delay_ns: int, now: int) -> None:
         """Timer ``name`` fires again ``delay_ns`` after ``now``."""

@@ -15,6 +15,7 @@ from mhbp.config.model import RunConfig
 from recorders.events import (
     CandidatePath,
     DecisionMade,
+    EpisodeStarted,
     Event,
     FeedbackGiven,
     InputRejected,
@@ -26,6 +27,7 @@ from recorders.events import (
     RunEnded,
     RunStarted,
     StateCreated,
+    TaskChecked,
 )
 from recorders.versions import current_versions
 
@@ -62,6 +64,8 @@ def one_of_each(t_ns: int = 1_000_000_000) -> list[Event]:
                      "babble", "best path value -0.6 is below the threshold 0.0"),
         JointStates(t_ns + 3, {m: 0.1 * i for i, m in enumerate(MOTORS)}, {m: 0.0 for m in MOTORS}),
         InputRejected(t_ns + 3, "tutor message is not JSON", 17),
+        EpisodeStarted(t_ns + 3, 0, "reach", 2, {"RArmShx": 1.0, "RArmElx": -0.3}, (0.17, -0.7, 1.62)),
+        TaskChecked(t_ns + 3, 0, 1, True, 10.0),
         RunEnded(t_ns + 4, "completed"),
     ]
 

@@ -17,7 +17,7 @@ def test_missed_ticks_are_skipped_not_bunched() -> None:
 def test_the_baseline_schedules_every_builtin_timer_and_disabled_engines_none() -> None:
     base = RunConfig()
     timers = Timers(base, decision=True, extra=())
-    assert set(timers.due) == set(ORDER)
+    assert set(timers.due) == set(ORDER) - {"task"}, "no task environment without a [task]"
     assert timers.due["joints"] == 0 and timers.due["decision"] == ns(base.decision.interval_seconds)
     quiet = dataclasses.replace(
         base,

@@ -1,0 +1,1 @@
+"""Episodic tasks of the environment (``[task]``): resets, checks, rewards, and measuring them."""
