@@ -56,6 +56,7 @@ class _Reward:
     t_ns: int
     value: float
     action_id: int | None
+    source: str = ""
 
 
 @dataclass(frozen=True)
@@ -113,7 +114,7 @@ class MemoryProjector:
             _insert(self._state_keys, key)
             self._link(key)
         elif isinstance(event, FeedbackGiven):
-            self._rewards[event.reward_id] = _Reward(event.t_ns, float(event.value), event.action_id)
+            self._rewards[event.reward_id] = _Reward(event.t_ns, float(event.value), event.action_id, event.source)
             self._link((event.t_ns, event.reward_id))
         elif isinstance(event, MacroActionCreated):
             self._actions[event.action_id] = _Action(
@@ -222,6 +223,24 @@ class MemoryProjector:
         actions = self._states[sid].action_ids
         times = [[a, self._actions[a].t_ns] for a in sorted(set(actions)) if a in self._actions]
         return {"next_state": sid, "next_actions": actions, "next_action_times": times}
+
+    def chain_after(self, t_ns: int, node_id: int, limit: int) -> list[dict[str, Any]]:
+        """``memory_chain_after``: the chain's States and Rewards strictly after ``(t_ns, node_id)``,
+        at most ``limit``, in ``(t_ns, id)`` order: ``{kind, id, t_ns, names, values, action_ids, value, source}``
+        (a State has ``value``/``source`` None, a Reward empty lists)."""
+        at = bisect.bisect_right(self._chain, (int(t_ns), int(node_id)))
+        rows = []
+        for t, nid in self._chain[at:at + max(0, int(limit))]:
+            state = self._states.get(nid)
+            if state is not None:
+                rows.append({"kind": "State", "id": nid, "t_ns": t, "names": list(state.names),
+                             "values": list(state.values), "action_ids": list(state.action_ids),
+                             "value": None, "source": None})
+            else:
+                reward = self._rewards[nid]
+                rows.append({"kind": "Reward", "id": nid, "t_ns": t, "names": [], "values": [], "action_ids": [],
+                             "value": reward.value, "source": reward.source})
+        return rows
 
     def state_values(self, ids: list[int]) -> list[dict[str, Any]]:
         """``decision_state_values``: ``{id, names, values}`` of the given States, by id."""

@@ -69,7 +69,7 @@ def random_stream(run_id: str, rng: np.random.Generator, n: int, rel: str) -> li
             late = t - int(rng.integers(1, 3)) * 250_000_000 if rng.random() < 0.15 else t
             value = float(rng.choice([-3.0, -0.5, 0.5, 1.0, 10.0]))
             action = int(rng.choice(actions)) if actions and rng.random() < 0.6 else None
-            out.append(FeedbackGiven(t_ns=max(late, 0), reward_id=nid, value=value, source="tutor", action_id=action))
+            out.append(FeedbackGiven(t_ns=max(late, 0), reward_id=nid, value=value, source=str(rng.choice(["tutor", "task", "pain"])), action_id=action))
         else:
             late = t - 250_000_000 if rng.random() < 0.05 else t
             values: dict[str, float] = {}
@@ -140,6 +140,9 @@ def ask_both(a, b, rng: np.random.Generator, events: list[Event], rel: str) -> i
         some = [int(i) for i in rng.choice(ids, size=min(8, len(ids)), replace=False)]
         same(a.state_values(some + states[:3]), b.state_values(some + states[:3]))
         same(a.actions(some), b.actions(some))
+    for t, n in [node_keys[int(j)] for j in rng.integers(len(node_keys), size=4)] + [(0, 0), (10**12, 0)]:
+        for limit in (0, 1, 7, 10_000):  # the transitions since a point (the graph engine's read)
+            same(a.chain_after(t, n, limit), b.chain_after(t, n, limit))
     return hits
 
 

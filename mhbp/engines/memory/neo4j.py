@@ -78,11 +78,18 @@ class Neo4jMemory:
     def actions(self, ids: list[int]) -> list[dict[str, Any]]:
         return self._query("decision_actions", ids=list(ids))
 
+    def chain_after(self, t_ns: int, node_id: int, limit: int) -> list[dict[str, Any]]:
+        rows = self._query("memory_chain_after", t_ns=int(t_ns), id=int(node_id), limit=max(0, int(limit)))
+        return [{**r, "names": list(r["names"] or []), "values": list(r["values"] or []),
+                 "action_ids": list(r["action_ids"] or [])} for r in rows]
+
     def action_count(self, direction: str | None = None) -> int:
         rows = self._query("engine_action_count", direction=direction)
         return int(rows[0]["n"]) if rows else 0
 
     def action_at(self, offset: int, direction: str | None = None) -> dict[str, Any] | None:
+        if offset < 0:  # as the in-process memory: no Action before the first (SKIP refuses -1)
+            return None
         rows = self._query("engine_action_at", offset=offset, direction=direction)
         return rows[0] if rows else None
 
