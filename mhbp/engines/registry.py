@@ -40,6 +40,7 @@ BUILTINS = {
     "understanding": "mhbp.engines.understanding:UnderstandingEngine",
     "decision": "mhbp.engines.decision:DecisionEngine",
     "curiosity": "mhbp.engines.curiosity:CuriosityEngine",
+    "graph": "mhbp.engines.graph:GraphEngine",
 }
 """The engines that ship with mHBP, by name."""
 
