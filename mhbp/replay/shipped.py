@@ -39,9 +39,10 @@ SHIPPED: dict[str, float] = {
     "experiment-08": 60.0,
     "experiment-09": 60.0,
     "experiment-10": 60.0,
-    # the tutor rewards only when exploration has brought the hand over the head: three minutes
-    # (the thesis ran three hours; see data/golden/thesis-scale/)
-    "experiment-11": 180.0,
+    # the tutor rewards only when exploration has brought the hand over the head: ten minutes, in
+    # which seeds 1-4 get there (bench/thesis_seeds.py); the thesis ran three hours (see
+    # data/golden/thesis-scale/)
+    "experiment-11": 600.0,
 }
 """Experiment → simulated seconds of its shipped log."""
 

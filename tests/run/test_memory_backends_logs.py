@@ -11,8 +11,9 @@ from mhbp.run.record import record, resolve_config
 from recorders.events import DecisionMade
 from recorders.reader import open_log
 
-DECIDING = ("experiment-08", "experiment-09", "experiment-10", "experiment-11")
-"""Experiments with cycles with candidate paths within 30 s (experiment 5 has none, as the thesis's fig. 44)."""
+DECIDING = ("experiment-08", "experiment-09", "experiment-11")
+"""Experiments with cycles with candidate paths within 30 s (experiment 5 has none, as the thesis's fig. 44;
+experiment 10, with only the right arm's micro-actions, finds its first one near the end of its minute)."""
 
 
 @pytest.mark.parametrize("name", list(SHIPPED))

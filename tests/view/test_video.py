@@ -28,8 +28,8 @@ def decode(path: Path) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def exp10(neo4j_driver, neo4j_settings):
-    """Experiment 10 (only the right arm moves) re-simulated for its first 8 s at 10 frames per second."""
-    return resimulate(LOGS_DIR / "experiment-10.mcap", fps=10, t_to=8, driver=neo4j_driver, database=neo4j_settings.database)
+    """Experiment 10 (only the right arm moves) re-simulated for its first 10 s at 10 frames per second."""
+    return resimulate(LOGS_DIR / "experiment-10.mcap", fps=10, t_to=10, driver=neo4j_driver, database=neo4j_settings.database)
 
 
 @pytest.fixture(scope="module")
@@ -40,11 +40,11 @@ def exp10_video(exp10, tmp_path_factory) -> Path:
 
 
 def test_a_render_has_fps_times_seconds_frames_that_are_not_blank(exp10, exp10_video) -> None:
-    assert exp10.frames == 80 and exp10.notes == []
+    assert exp10.frames == 100 and exp10.notes == []
     frames = decode(exp10_video)
-    assert frames.shape == (80, SIZE[1], SIZE[0], 3)
+    assert frames.shape == (100, SIZE[1], SIZE[0], 3)
     assert exp10_video.read_bytes()[4:8] == b"ftyp"  # an MP4 container
-    for k in (0, 40, 79):
+    for k in (0, 50, 99):
         assert frames[k].astype(float).std() > 20, f"frame {k} looks blank"
 
 
@@ -85,8 +85,8 @@ def test_an_interrupted_render_leaves_no_file(exp10, tmp_path) -> None:
 def test_gif_preview(exp10, tmp_path) -> None:
     out = tmp_path / "preview.gif"
     result = render_video(exp10, out, size=(96, 72), gif=True)
-    assert out.read_bytes()[:6] == b"GIF89a" and result.frames == 80
-    assert decode(out).shape[0] == 80
+    assert out.read_bytes()[:6] == b"GIF89a" and result.frames == 100
+    assert decode(out).shape[0] == 100
 
 
 @pytest.mark.neo4j  # rendering replays the log, against the graph
