@@ -36,6 +36,9 @@ class GraphConfig:
     """Largest radians an approximation move takes towards the best-rewarded state."""
     approach_joints: int = ranged(2, 1, 64)
     """Joints an approximation action moves (the farthest from the goal state first)."""
+    prediction_weight: float = ranged(1.0, 0.0, 1e6)
+    """How many visits the predicted outcome of a macro-action (the merged state its moves lead to
+    in perception space) counts for against what it did in the current state."""
     pain_weight: float = ranged(4.0, 0.0, 1e6)
     """Reward category ``pain``: a penalty counts this many times (pain -0.5 → -2, below the cost
     of doing nothing, which is 0 here: a one-pain path never beats staying put)."""

@@ -69,7 +69,8 @@ class GraphEngine:
         self._reading: dict[str, tuple[int, int]] = {}
         """Channel → (t_ns, id) of the reading the belief holds."""
         self._seen: tuple[int, int] = (-1, -1)
-        self._expect: dict[str, tuple[float, float]] = {}
+        self._expect: dict[str, tuple[float, float]] | None = {}
+        """Channel → the range its next reading should lie in after the last macro-action (None after a look)."""
         self._look_next = True
         # what it has done, and how far it has read the chain
         self._busy_until = -1
@@ -123,9 +124,10 @@ class GraphEngine:
             if name not in self.clusters.channels:
                 continue
             value = float(row["value"])
-            lo, hi = self._expect.get(name, (self.belief.get(name, value), self.belief.get(name, value)))
-            if value < lo - self.s.surprise or value > hi + self.s.surprise:
-                self._look_next = True
+            if self._expect is not None:  # None: it looked, any reading is news, none a surprise
+                lo, hi = self._expect.get(name, (self.belief.get(name, value), self.belief.get(name, value)))
+                if value < lo - self.s.surprise or value > hi + self.s.surprise:
+                    self._look_next = True
             self.belief[name] = value
             self._reading[name] = key
         if any(c not in self.belief for c in self.channels):
@@ -169,33 +171,53 @@ class GraphEngine:
         allowed = [STAY, *self.moves]
         if self.model.goal() is not None:
             allowed.append(APPROACH)
-        values = [self.model.q(cluster, a) for a in allowed]
+        values = [self._estimate(cluster, a) for a in allowed]
         best = max(values)
-        tied = [a for a, v in zip(allowed, values) if v >= best - 1e-12]
+        tied = [a for a, v in zip(allowed, values) if v >= best - 1e-9]
         return tied[int(rng.integers(len(tied)))] if len(tied) > 1 else tied[0]
+
+    def _estimate(self, cluster: int, key: str) -> float:
+        """Q of ``key`` here: what it did here (``visits`` times), shrunk towards what it should
+        do (the merged state its moves lead to in perception space: arrival reward + γ·V), which
+        carries what was learnt in one state to states never seen."""
+        predicted = dict(self.belief)
+        for motor, delta in self._deltas(key):
+            predicted[motor] = predicted[motor] + delta
+        n = self.model.visits(cluster, key)
+        after = self.clusters.nearest(predicted) if key != STAY else cluster
+        if after is None:  # it leads somewhere never seen: only what it did here counts
+            return self.model.q(cluster, key) if n else self.model.untried
+        guess = self.model.arrival(after) + self.model.gamma * self.model.value(after)
+        k = self.s.prediction_weight
+        return (n * self.model.q(cluster, key) + k * guess) / (n + k) if n + k > 0 else guess
 
     # ------------------------------------------------------------------ macro-actions
 
-    def _calls(self, key: str) -> tuple[MicroCall, ...]:
-        if key == LOOK:
-            return tuple(self._read(m) for m in self.motors)
-        if key == STAY:
-            return tuple(self._read(m) for m in self._stalest(2))
+    def _deltas(self, key: str) -> list[tuple[str, float]]:
+        """The relative moves of macro-action ``key`` (none for ``stay`` and ``look``)."""
+        if key.startswith("move:"):
+            _, motor, sign = key.split(":")
+            return [(motor, self.s.step if sign == "+" else -self.s.step)]
         if key == APPROACH:
-            moves = self._approach()
-            if not moves:
-                return tuple(self._read(m) for m in self._stalest(2))
-            if len(moves) < 2:
-                moves.append(self._read(self._stalest(1, exclude=(moves[0].params["motor"],))[0]))
-            return tuple(moves)
-        _, motor, sign = key.split(":")
-        delta = self.s.step if sign == "+" else -self.s.step
-        return (self._move(motor, delta), self._read(self._stalest(1, exclude=(motor,))[0]))
+            return self._approach()
+        return []
 
-    def _approach(self) -> list[MicroCall]:
-        """Relative moves of the joints farthest (in channel scales) from the goal state's centre."""
+    def _calls(self, key: str) -> tuple[MicroCall, ...]:
+        if key == LOOK:  # it looks because it does not know: any reading is welcome
+            self._expect = None
+            return tuple(MicroCall("function_0005", {"motor": m}) for m in self.motors)
+        calls = [self._move(motor, delta) for motor, delta in self._deltas(key)]
+        while len(calls) < 2:
+            moved = tuple(c.params["motor"] for c in calls)
+            calls.append(self._read(self._stalest(1, exclude=moved)[0]))
+        return tuple(calls)
+
+    def _approach(self) -> list[tuple[str, float]]:
+        """Approximation moves: the joints farthest (in channel scales) from the goal state's centre,
+        at most ``approach_step`` each towards it."""
         goal = self.model.goal()
-        assert goal is not None
+        if goal is None:
+            return []
         centre = self.clusters.centre(goal)
         scales = self.clusters.scales.scales()
         gaps = []
@@ -207,17 +229,17 @@ class GraphEngine:
                 gaps.append((-abs(gap) / scales[i], i, motor, gap))
         gaps.sort()
         limit = self.s.approach_step
-        return [self._move(motor, max(-limit, min(limit, gap))) for _, _, motor, gap in gaps[: self.s.approach_joints]]
+        return [(motor, max(-limit, min(limit, gap))) for _, _, motor, gap in gaps[: self.s.approach_joints]]
 
     def _read(self, motor: str) -> MicroCall:
         at = self.belief.get(motor)
-        if at is not None:
+        if at is not None and self._expect is not None:
             self._expect[motor] = (at, at)
         return MicroCall("function_0005", {"motor": motor})
 
     def _move(self, motor: str, delta: float) -> MicroCall:
         at = self.belief.get(motor)
-        if at is not None:
+        if at is not None and self._expect is not None:
             self._expect[motor] = (min(at, at + delta), max(at, at + delta))
         return MicroCall("function_0007", {"motor": motor, "delta": float(delta)})
 

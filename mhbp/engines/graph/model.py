@@ -94,6 +94,15 @@ class TransitionModel:
         future = sum(n * self.values.get(c, self.untried) for c, n in edge.successors.items()) / edge.visits
         return self.reward(cluster, action) + self.gamma * future
 
+    def value(self, cluster: int) -> float:
+        """V(c) as backed up so far (``untried`` for a state it never left)."""
+        return self.values.get(cluster, self.untried)
+
+    def arrival(self, cluster: int) -> float:
+        """Weighted mean reward of the transitions that ended in ``cluster`` (0 if none)."""
+        total, count = self._entered.get(cluster, (0.0, 0))
+        return total / count if count else 0.0
+
     def visits(self, cluster: int, action: Action) -> int:
         edge = self._edges.get((cluster, action))
         return edge.visits if edge is not None else 0
@@ -152,12 +161,14 @@ class TransitionModel:
 
     # ------------------------------------------------------------------ goals
 
-    def goal(self) -> int | None:
-        """The cluster with the best weighted mean reward on arrival, if that is above 0 (ties: lowest id)."""
+    def goal(self, pseudo_count: float = 2.0) -> int | None:
+        """The cluster with the best weighted mean reward on arrival, if that is above 0 (ties: lowest
+        id); the mean counts ``pseudo_count`` unrewarded arrivals more, so a state rewarded often is
+        preferred to one rewarded once."""
         best, best_value = None, 0.0
         for cluster in sorted(self._entered):
             total, count = self._entered[cluster]
-            mean = total / count
+            mean = total / (count + pseudo_count)
             if mean > best_value:
                 best, best_value = cluster, mean
         return best

@@ -106,5 +106,18 @@ def test_the_goal_is_the_best_rewarded_state_on_arrival() -> None:
     m.observe(0, "left", 3, [("task", 10.0)])
     m.observe(1, "left", 3, [])
     assert m.goal() == 2, "arrival mean 10 over 2 visits beats 5 over 2"
+    m.observe(6, "left", 7, [("task", 12.0)])
+    assert m.goal() == 2, "rewarded twice beats rewarded once (a little more)"
+    assert m.goal(pseudo_count=0.0) == 7
     m.observe(4, "left", 5, [("pain", -0.5)])
     assert m.goal() == 2
+
+
+def test_arrival_reward_and_value_of_a_state() -> None:
+    m = model(gamma=0.0)
+    assert m.arrival(3) == 0.0 and m.value(3) == 0.0
+    m.observe(0, "left", 3, [("task", 10.0)])
+    m.observe(1, "right", 3, [])
+    assert m.arrival(3) == pytest.approx(5.0)
+    m.sweep(10)
+    assert m.value(0) == pytest.approx(10.0) and m.value(1) == 0.0
