@@ -32,9 +32,9 @@ class GraphConfig:
     """ε is multiplied by this after each decision (down to the floor)."""
     step: float = ranged(0.4, 0.0, 10.0, low_open=True)
     """Radians of an exploring relative move (function_0007 by ±step)."""
-    approach_step: float = ranged(1.0, 0.0, 10.0, low_open=True)
+    approach_step: float = ranged(3.0, 0.0, 10.0, low_open=True)
     """Largest radians an approximation move takes towards the best-rewarded state."""
-    approach_joints: int = ranged(2, 1, 64)
+    approach_joints: int = ranged(6, 1, 64)
     """Joints an approximation action moves (the farthest from the goal state first)."""
     prediction_weight: float = ranged(1.0, 0.0, 1e6)
     """How many visits the predicted outcome of a macro-action (the merged state its moves lead to

@@ -1,6 +1,7 @@
-"""The graph engine on the real body (MuJoCo) and the real Neo4j: the same log whichever memory
-serves it, a run replays byte-identically, and it acts only through relative right-arm moves and
-perceptions."""
+"""The graph engine on the real body (MuJoCo), the real Neo4j and the arm-over-head task: the same
+log whichever memory serves it, a run replays byte-identically, it acts only through right-arm
+moves and perceptions, and it learns the task (time on task late in a run well above early and
+above the random walker's chance level)."""
 
 from __future__ import annotations
 
@@ -13,15 +14,17 @@ from mhbp.engines.registry import ENGINES
 from mhbp.errors import ConfigError
 from mhbp.replay.run import replay
 from mhbp.run.record import record, resolve_config
+from mhbp.tasks.measure import episode_scores
+from mhbp.tasks.poses import RIGHT_ARM
 from projections.fingerprint import graph_drop
 from recorders.events import FeedbackGiven, MacroActionCreated, StateCreated
 from recorders.reader import read_events
 
-ARM = ["RArmUsy", "RArmShx", "RArmEly", "RArmElx", "RArmUwy", "RArmMwx"]
+ARM = list(RIGHT_ARM)
 
-PROXY = f"""
+TASK = f"""
 extends = "experiment-11"
-description = "graph engine on the right arm, the scripted tutor rewarding the arm over the head"
+description = "the graph engine on the arm-over-head task (right arm only, the task's rewards)"
 [run]
 joint_state_hz = 1.0
 [micro_actions]
@@ -30,10 +33,7 @@ in_motors = {ARM!r}
 f0007_keeps_position = true
 f0007_perceives = true
 [tutor]
-kind = "scripted"
-task = "right_hand_above_head"
-probability = 1.0
-reward = 10.0
+kind = "none"
 [babbling]
 enabled = false
 [brainstorm]
@@ -43,14 +43,14 @@ enabled = false
 [engines]
 extra = ["graph"]
 interval_seconds = 0.5
-[engines.graph]
-epsilon_start = 0.5
+[task]
+kind = "arm-over-head"
 """
 
 
-def proxy_config(tmp_path: Path, seconds: float, memory: str = "inproc"):
-    path = tmp_path / "graph-proxy.toml"
-    path.write_text(PROXY)
+def task_config(tmp_path: Path, seconds: float, memory: str = "inproc"):
+    path = tmp_path / "graph-task.toml"
+    path.write_text(TASK)
     return resolve_config(str(path), sim_seconds=seconds, memory=memory)
 
 
@@ -65,7 +65,7 @@ def test_inproc_and_neo4j_memories_give_identical_logs(tmp_path, neo4j_driver, n
     for memory in ("inproc", "neo4j"):
         out = tmp_path / f"{memory}.mcap"
         try:
-            record(proxy_config(tmp_path, 40.0, memory), 3, out=out, driver=neo4j_driver, database=db, run_id=run_id,
+            record(task_config(tmp_path, 90.0, memory), 1, out=out, driver=neo4j_driver, database=db, run_id=run_id,
                    handle_sigint=False)
         finally:
             graph_drop(neo4j_driver, db, run_id)
@@ -74,7 +74,7 @@ def test_inproc_and_neo4j_memories_give_identical_logs(tmp_path, neo4j_driver, n
     assert status.complete
     made = [e for e in events if isinstance(e, MacroActionCreated)]
     assert made and all(e.engine == "graph" for e in made)
-    rewards = [e for e in events if isinstance(e, FeedbackGiven) and e.source == "tutor"]
+    rewards = [e for e in events if isinstance(e, FeedbackGiven) and e.source == "task"]
     assert rewards, "the run earned no task reward, so the comparison would not see learning"
     assert logs["inproc"] == logs["neo4j"]
 
@@ -84,7 +84,7 @@ def test_a_graph_run_replays_byte_identically_and_acts_only_on_the_right_arm(tmp
     out = tmp_path / "graph.mcap"
     db = neo4j_settings.database
     try:
-        record(proxy_config(tmp_path, 30.0), 5, out=out, driver=neo4j_driver, database=db, run_id=run_id,
+        record(task_config(tmp_path, 30.0), 5, out=out, driver=neo4j_driver, database=db, run_id=run_id,
                handle_sigint=False)
     finally:
         graph_drop(neo4j_driver, db, run_id)
@@ -107,3 +107,23 @@ def test_bad_graph_settings_are_one_clear_line(tmp_path) -> None:
     path.write_text('extends = "baseline"\n[engines]\nextra = ["graph"]\n[engines.graph]\nepsilon_flor = 0.1\n')
     with pytest.raises(ConfigError, match="did you mean 'epsilon_floor'"):
         load_config(str(path))
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(900)
+def test_graph_learns_arm_over_head_in_ten_minutes(tmp_path) -> None:
+    """Late time on task (minutes 7-10) clearly above early (minutes 0-2) and above the random
+    walker's chance level (about 45%) for at least 2 of 3 seeds."""
+    learnt = []
+    for seed in (1, 2, 3):
+        out = tmp_path / f"learn-{seed}.mcap"
+        record(task_config(tmp_path, 600.0), seed, out=out, graph="none", handle_sigint=False)
+        events, status = read_events(out)
+        assert status.complete
+        scores = episode_scores(events)
+        assert len(scores) >= 29, "a 600 s run holds 30 episodes of 20 s (the last may be incomplete)"
+        early = [s.time_on_task for s in scores if s.start_ns < 120 * 10**9]
+        late = [s.time_on_task for s in scores if s.start_ns >= 420 * 10**9]
+        early_mean, late_mean = sum(early) / len(early), sum(late) / len(late)
+        learnt.append(late_mean >= 0.65 and late_mean - early_mean >= 0.2)
+    assert sum(learnt) >= 2, learnt
