@@ -30,10 +30,13 @@ class GraphConfig:
     """ε never falls below this: exploration never stops entirely."""
     epsilon_decay: float = ranged(0.995, 0.0, 1.0)
     """ε is multiplied by this after each decision (down to the floor)."""
-    step: float = ranged(0.4, 0.0, 10.0, low_open=True)
+    step: float = ranged(0.8, 0.0, 10.0, low_open=True)
     """Radians of an exploring relative move (function_0007 by ±step)."""
     approach_step: float = ranged(3.0, 0.0, 10.0, low_open=True)
     """Largest radians an approximation move takes towards the best-rewarded state."""
+    goal_pseudo_count: float = ranged(5.0, 0.0, 1e6)
+    """The goal of the approximation actions is the merged state with the best mean reward on
+    arrival, counting this many unrewarded arrivals more (a state rewarded often beats one rewarded once)."""
     approach_joints: int = ranged(6, 1, 64)
     """Joints an approximation action moves (the farthest from the goal state first)."""
     prediction_weight: float = ranged(1.0, 0.0, 1e6)

@@ -37,6 +37,10 @@ CHAIN_PAGE = 1000
 
 STAY, APPROACH, LOOK = "stay", "approach", "look"
 
+APPROACH_TOLERANCE = 0.1
+"""An approximation action moves a joint farther than this many channel scales from the goal
+state's centre (within the goal state too: its centre is where the reward was, its edge may not be)."""
+
 
 def move_key(motor: str, sign: int) -> str:
     return f"move:{motor}:{'+' if sign > 0 else '-'}"
@@ -169,7 +173,7 @@ class GraphEngine:
         if rng.random() < self.epsilon:
             return self.moves[int(rng.integers(len(self.moves)))]
         allowed = [STAY, *self.moves]
-        if self.model.goal() is not None:
+        if self.model.goal(self.s.goal_pseudo_count) is not None:
             allowed.append(APPROACH)
         values = [self._estimate(cluster, a) for a in allowed]
         best = max(values)
@@ -215,7 +219,7 @@ class GraphEngine:
     def _approach(self) -> list[tuple[str, float]]:
         """Approximation moves: the joints farthest (in channel scales) from the goal state's centre,
         at most ``approach_step`` each towards it."""
-        goal = self.model.goal()
+        goal = self.model.goal(self.s.goal_pseudo_count)
         if goal is None:
             return []
         centre = self.clusters.centre(goal)
@@ -225,7 +229,7 @@ class GraphEngine:
             if motor not in self.motors or motor not in self.belief or centre[i] != centre[i]:
                 continue
             gap = float(centre[i]) - self.belief[motor]
-            if abs(gap) / scales[i] > self.s.radius / 2:
+            if abs(gap) / scales[i] > APPROACH_TOLERANCE:
                 gaps.append((-abs(gap) / scales[i], i, motor, gap))
         gaps.sort()
         limit = self.s.approach_step
@@ -252,7 +256,7 @@ class GraphEngine:
 
     def summary(self) -> dict[str, Any]:
         return {"clusters": len(self.clusters), "decisions": self.decisions, "epsilon": self.epsilon,
-                "goal": self.model.goal()}
+                "goal": self.model.goal(self.s.goal_pseudo_count)}
 
 
 def _motors(ctx: EngineContext, s: GraphConfig) -> tuple[str, ...]:
