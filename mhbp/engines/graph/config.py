@@ -39,9 +39,11 @@ class GraphConfig:
     arrival, counting this many unrewarded arrivals more (a state rewarded often beats one rewarded once)."""
     approach_joints: int = ranged(6, 1, 64)
     """Joints an approximation action moves (the farthest from the goal state first)."""
-    prediction_weight: float = ranged(1.0, 0.0, 1e6)
+    prediction_weight: float = ranged(0.0, 0.0, 1e6)
     """How many visits the predicted outcome of a macro-action (the merged state its moves lead to
-    in perception space) counts for against what it did in the current state."""
+    in perception space) counts for against what it did in the current state; 0: the prediction
+    values only the macro-actions never tried in the current state (measured best: a blend lets a
+    state's own value, through the prediction of staying put, outbid what worked there)."""
     pain_weight: float = ranged(4.0, 0.0, 1e6)
     """Reward category ``pain``: a penalty counts this many times (pain -0.5 → -2, below the cost
     of doing nothing, which is 0 here: a one-pain path never beats staying put)."""

@@ -182,8 +182,9 @@ class GraphEngine:
 
     def _estimate(self, cluster: int, key: str) -> float:
         """Q of ``key`` here: what it did here (``visits`` times), shrunk towards what it should
-        do (the merged state its moves lead to in perception space: arrival reward + γ·V), which
-        carries what was learnt in one state to states never seen."""
+        do (the merged state its moves lead to in perception space: arrival reward + γ·V) by
+        ``prediction_weight``; never tried here, the prediction alone, which carries what was
+        learnt in one state to states never seen."""
         predicted = dict(self.belief)
         for motor, delta in self._deltas(key):
             predicted[motor] = predicted[motor] + delta

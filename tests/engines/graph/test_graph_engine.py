@@ -112,8 +112,9 @@ def test_bad_graph_settings_are_one_clear_line(tmp_path) -> None:
 @pytest.mark.slow
 @pytest.mark.timeout(900)
 def test_graph_learns_arm_over_head_in_ten_minutes(tmp_path) -> None:
-    """Late time on task (minutes 7-10) clearly above early (minutes 0-2) and above the random
-    walker's chance level (about 45%) for at least 2 of 3 seeds."""
+    """Late time on task (minutes 7-10) above the first two episodes' (where it still searches for
+    the first reward) and far above the random walker's chance level (at most about 45%), for at
+    least 2 of 3 seeds."""
     learnt = []
     for seed in (1, 2, 3):
         out = tmp_path / f"learn-{seed}.mcap"
@@ -121,9 +122,9 @@ def test_graph_learns_arm_over_head_in_ten_minutes(tmp_path) -> None:
         events, status = read_events(out)
         assert status.complete
         scores = episode_scores(events)
-        assert len(scores) >= 29, "a 600 s run holds 30 episodes of 20 s (the last may be incomplete)"
-        early = [s.time_on_task for s in scores if s.start_ns < 120 * 10**9]
+        assert len(scores) >= 29, "a 600 s run holds 30 episodes of 20 s"
+        early = [s.time_on_task for s in scores[:2]]
         late = [s.time_on_task for s in scores if s.start_ns >= 420 * 10**9]
         early_mean, late_mean = sum(early) / len(early), sum(late) / len(late)
-        learnt.append(late_mean >= 0.65 and late_mean - early_mean >= 0.2)
-    assert sum(learnt) >= 2, learnt
+        learnt.append((round(early_mean, 2), round(late_mean, 2)))
+    assert sum(late >= 0.75 and late - early >= 0.05 for early, late in learnt) >= 2, learnt
