@@ -3,7 +3,7 @@
 An engine is named in a config (``[engines] extra = [...]``) in one of three ways:
 
 - a registered name: the built-ins (``babbling``, ``brainstorm``, ``understanding``, ``decision``,
-  ``curiosity``) are registered here by name, each pointing at its ``"module:Class"``, and
+  ``curiosity``, the learners ``qtable`` and ``mfec``) are registered here by name, each pointing at its ``"module:Class"``, and
   imported only when asked for; :meth:`EngineRegistry.register` adds more at run time;
 - an entry point of the group ``mhbp.engines`` in an installed distribution's metadata
   (``[project.entry-points."mhbp.engines"] my-engine = "my_pkg.engine:MyEngine"``);
@@ -41,6 +41,8 @@ BUILTINS = {
     "decision": "mhbp.engines.decision:DecisionEngine",
     "curiosity": "mhbp.engines.curiosity:CuriosityEngine",
     "graph": "mhbp.engines.graph:GraphEngine",
+    "qtable": "mhbp.engines.learners.qtable:QTableEngine",
+    "mfec": "mhbp.engines.learners.mfec:MfecEngine",
 }
 """The engines that ship with mHBP, by name."""
 

@@ -1,0 +1,95 @@
+"""The ``qtable`` learner: binning, the Q-learning step, and its tick on a toy arm (no MuJoCo)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from mhbp.engines.learners.arm import RIGHT_ARM
+from mhbp.engines.learners.qtable import QTable, QTableConfig, QTableEngine
+from mhbp.engines.registry import ENGINES
+from mhbp.errors import ConfigError
+from tests.engines.learners.toy_arm import ToyRun, context
+
+TOY = QTableConfig(joints=("RArmShx", "RArmEly"), bins=(8, 2), alpha=0.5, epsilon_half_life_seconds=60.0)
+"""Settings for the toy arm, where only RArmShx matters."""
+
+
+def test_registered_by_name() -> None:
+    assert ENGINES.get("qtable") is QTableEngine
+
+
+def test_bins_split_each_range_equally_and_keep_the_ends() -> None:
+    table = QTable(np.array([-1.0, 0.0]), np.array([1.0, 3.0]), (4, 3), actions=3, q_init=0.0)
+    assert table.key(np.array([-1.0, 0.0])) == (0, 0)
+    assert table.key(np.array([-0.51, 0.99])) == (0, 0)
+    assert table.key(np.array([-0.49, 1.01])) == (1, 1)
+    assert table.key(np.array([0.0, 2.0])) == (2, 2)
+    assert table.key(np.array([1.0, 3.0])) == (3, 2)
+    assert table.key(np.array([5.0, -5.0])) == (3, 0)
+
+
+def test_one_bin_leaves_a_joint_out_of_the_state() -> None:
+    table = QTable(np.array([-1.0, -1.0]), np.array([1.0, 1.0]), (2, 1), actions=2, q_init=0.0)
+    assert table.key(np.array([0.5, -0.9])) == table.key(np.array([0.5, 0.9])) == (1, 0)
+
+
+def test_the_q_step_moves_towards_reward_plus_discounted_best_next_value() -> None:
+    table = QTable(np.array([0.0]), np.array([1.0]), (2,), actions=2, q_init=1.0)
+    table.values((1,))[1] = 6.0
+    error = table.update((0,), 0, reward=2.0, next_key=(1,), alpha=0.5, gamma=0.5)
+    assert error == pytest.approx(2.0 + 0.5 * 6.0 - 1.0)
+    assert table.values((0,)).tolist() == pytest.approx([1.0 + 0.5 * 4.0, 1.0])
+    assert len(table) == 2
+
+
+def test_unequal_bins_and_joints_are_refused() -> None:
+    with pytest.raises(ConfigError, match=r"bins must give one count >= 1 per joint \(2 joints\), got \[3\]"):
+        QTableEngine(context(0, dataclasses.replace(TOY, bins=(3,))))
+
+
+def test_first_macro_perceives_every_joint_then_each_decision_is_one_relative_move() -> None:
+    run = ToyRun(QTableEngine(context(3, QTableConfig())), seed=3).run(60)
+    first = run.macros[0]
+    assert [c.function for c in first.calls] == ["function_0007"] + ["function_0005"] * 5
+    assert first.calls[0].params == {"motor": RIGHT_ARM[0], "delta": 0.0}
+    assert [c.params["motor"] for c in first.calls[1:]] == list(RIGHT_ARM[1:])
+    decisions = [m for m in run.macros[1:] if len(m.calls) == 1]
+    assert len(decisions) > 90
+    assert {c.function for m in decisions for c in m.calls} == {"function_0007"}
+    assert {abs(m.calls[0].params["delta"]) for m in decisions} == {0.0, 0.4}
+    assert all(m.engine == "qtable" and m.direction == "out" for m in decisions)
+
+
+def test_after_each_reset_the_learner_perceives_the_stale_joints_before_deciding_again() -> None:
+    run = ToyRun(QTableEngine(context(1, QTableConfig())), seed=1).run(100)
+    sweeps = [m for m in run.macros[1:] if len(m.calls) > 1]
+    assert 4 <= len(sweeps) <= 5  # one per reset (at 20, 40, 60, 80 s), unless a reset left the moved joint as predicted
+    for sweep in sweeps:  # the five joints other than the one whose reading was the surprise
+        assert sweep.direction == "mixed" and len(sweep.calls) == 5
+        assert sweep.calls[0].params["delta"] == 0.0
+        assert len({c.params["motor"] for c in sweep.calls}) == 5
+
+
+def test_a_tick_while_its_macro_action_runs_makes_nothing() -> None:
+    engine = QTableEngine(context(0, QTableConfig()))
+    assert len(engine.tick(0)) == 1
+    assert engine.tick(500_000_000) == []  # none of the six readings has come
+
+
+def test_same_stream_same_moves_other_stream_other_moves() -> None:
+    def moves(seed: int) -> list:
+        return [m.calls for m in ToyRun(QTableEngine(context(seed, TOY)), seed=0).run(120).macros]
+
+    assert moves(5) == moves(5)
+    assert moves(5) != moves(6)
+
+
+def test_learns_the_toy_task() -> None:
+    gains = []
+    for seed in range(3):
+        run = ToyRun(QTableEngine(context(seed, TOY)), seed=seed).run(600)
+        gains.append(run.time_on_task(slice(-5, None)) - run.time_on_task(slice(0, 5)))
+    assert sum(g > 0.2 for g in gains) >= 2, gains
