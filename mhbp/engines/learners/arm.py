@@ -12,8 +12,8 @@ move by 0 of a joint whose reading is refreshed, round robin), followed by ``fun
 calls for the joints the learner needs to perceive again. It predicts each reading of its own
 macro-action (the clipped sum of what it believed and the move); a reading that differs means the
 body was moved by something else (a new episode's reset), and every other joint is then stale
-until perceived again. While a joint is unknown or stale the learner does not decide: it
-perceives. While its previous macro-action is still running, a tick does nothing.
+until perceived again. While a joint of its state is unknown or stale the learner does not
+decide: it perceives those joints. While its previous macro-action is still running, a tick does nothing.
 """
 
 from __future__ import annotations
@@ -127,13 +127,16 @@ class ArmSenses:
         self.values[i] = event.value
         self.fresh[i] = True
 
-    def needs(self) -> tuple[str, ...]:
-        """Joints not perceived since the last surprise, in joint order."""
-        return tuple(j for j, ok in zip(self.joints, self.fresh) if not ok)
+    def needs(self, among: np.ndarray | None = None) -> tuple[str, ...]:
+        """Joints (of the mask ``among``; default all) not perceived since the last surprise, in joint order."""
+        mask = np.ones(len(self.joints), dtype=bool) if among is None else among
+        return tuple(j for j, ok, used in zip(self.joints, self.fresh, mask) if used and not ok)
 
-    def state(self) -> np.ndarray | None:
-        """The believed positions (radians, in joint order), or None while a joint is unknown or stale."""
-        return self.values.copy() if bool(self.fresh.all()) else None
+    def state(self, among: np.ndarray | None = None) -> np.ndarray | None:
+        """The believed positions (radians, in joint order), or None while a joint of the mask
+        ``among`` (default all) is unknown or stale; the other joints' values are then the newest readings."""
+        fresh = self.fresh if among is None else self.fresh[among]
+        return self.values.copy() if bool(fresh.all()) else None
 
     def take_surprise(self) -> bool:
         surprised, self.surprised = self.surprised, False
@@ -183,6 +186,8 @@ class ArmLearner:
         self.joints: tuple[str, ...] = tuple(s.joints)
         self.senses = ArmSenses(self.joints, ranges)
         self.moves = action_set(self.joints, s.delta)
+        self.in_state = self.state_mask()
+        """Which joints a decision needs fresh (perceived since the last surprise)."""
         self._f0007_perceives = ctx.config.micro_actions.f0007_perceives
         self._reward = 0.0
         self._refresh = 0
@@ -203,11 +208,11 @@ class ArmLearner:
             return []  # the previous macro-action still runs: its outcome is not known yet
         reward, self._reward = self._reward, 0.0
         surprised = self.senses.take_surprise()
-        state = self.senses.state()
+        state = self.senses.state(self.in_state)
         self.learn(reward, state, surprised)
         self.decided_last = state is not None
         if state is None:
-            need = self.senses.needs()
+            need = self.senses.needs(self.in_state)
             return [self._macro(now_ns, Move(need[0], 0.0), need[1:])]
         epsilon = epsilon_at(now_ns, self.settings.epsilon_start, self.settings.epsilon_end,
                              self.settings.epsilon_half_life_seconds)
@@ -215,11 +220,16 @@ class ArmLearner:
         self.decisions += 1
         move = self.moves[choice]
         if move.joint is None:
-            move = Move(self.joints[self._refresh % len(self.joints)], 0.0)
+            used = [j for j, u in zip(self.joints, self.in_state) if u]
+            move = Move(used[self._refresh % len(used)], 0.0)
             self._refresh += 1
         return [self._macro(now_ns, move, ())]
 
     # ------------------------------------------------------------------ the learner's part
+    def state_mask(self) -> np.ndarray:
+        """Which of :attr:`joints` the learner's state holds (all, unless a subclass says otherwise)."""
+        return np.ones(len(self.joints), dtype=bool)
+
     def decide(self, state: np.ndarray, epsilon: float) -> int:
         """Index into :attr:`moves` for believed positions ``state``; remembers it for :meth:`learn`."""
         raise NotImplementedError

@@ -27,7 +27,8 @@ class QTableConfig:
     joints: tuple[str, ...] = RIGHT_ARM
     """The joints the learner moves and perceives (its state and its actions)."""
     bins: tuple[int, ...] = (3, 4, 3, 3, 1, 1)
-    """Bins of each joint's range, in ``joints`` order (1 = the joint is left out of the state)."""
+    """Bins of each joint's range, in ``joints`` order (1 = the joint is left out of the state, and
+    not perceived again after a reset)."""
     delta: float = ranged(0.4, 0.0, 3.14, low_open=True)
     """Radians of one relative move."""
     alpha: float = ranged(0.2, 0.0, 1.0, low_open=True)
@@ -84,13 +85,17 @@ class QTableEngine(ArmLearner):
     Config = QTableConfig
 
     def __init__(self, ctx: EngineContext) -> None:
-        super().__init__(ctx)
-        s: QTableConfig = self.settings
+        s: QTableConfig = ctx.settings if ctx.settings is not None else QTableConfig()
         if len(s.bins) != len(s.joints) or any(b < 1 for b in s.bins):
             raise ConfigError(f"[engines.qtable] bins must give one count >= 1 per joint ({len(s.joints)} joints), "
                               f"got {list(s.bins)}")
+        super().__init__(ctx)
         self.table = QTable(self.senses.low, self.senses.high, s.bins, len(self.moves), s.q_init)
         self._last: tuple[tuple[int, ...], int] | None = None
+
+    def state_mask(self) -> np.ndarray:
+        """A joint with one bin is not in the state: its reading is never needed."""
+        return np.asarray(self.settings.bins) > 1
 
     def decide(self, state: np.ndarray, epsilon: float) -> int:
         key = self.table.key(state)

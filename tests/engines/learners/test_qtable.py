@@ -50,12 +50,14 @@ def test_unequal_bins_and_joints_are_refused() -> None:
         QTableEngine(context(0, dataclasses.replace(TOY, bins=(3,))))
 
 
-def test_first_macro_perceives_every_joint_then_each_decision_is_one_relative_move() -> None:
-    run = ToyRun(QTableEngine(context(3, QTableConfig())), seed=3).run(60)
+def test_first_macro_perceives_the_joints_of_the_state_then_each_decision_is_one_relative_move() -> None:
+    run = ToyRun(QTableEngine(context(3, QTableConfig(bins=(2, 3, 2, 2, 1, 1)))), seed=3).run(60)
     first = run.macros[0]
-    assert [c.function for c in first.calls] == ["function_0007"] + ["function_0005"] * 5
+    assert [c.function for c in first.calls] == ["function_0007"] + ["function_0005"] * 3
     assert first.calls[0].params == {"motor": RIGHT_ARM[0], "delta": 0.0}
-    assert [c.params["motor"] for c in first.calls[1:]] == list(RIGHT_ARM[1:])
+    assert [c.params["motor"] for c in first.calls[1:]] == list(RIGHT_ARM[1:4])
+    perceived = {c.params["motor"] for m in run.macros for c in m.calls if c.function == "function_0005"}
+    assert set(RIGHT_ARM[1:4]) <= perceived <= set(RIGHT_ARM[:4]), "a joint with one bin is never read by function_0005"
     decisions = [m for m in run.macros[1:] if len(m.calls) == 1]
     assert len(decisions) > 90
     assert {c.function for m in decisions for c in m.calls} == {"function_0007"}
@@ -64,7 +66,7 @@ def test_first_macro_perceives_every_joint_then_each_decision_is_one_relative_mo
 
 
 def test_after_each_reset_the_learner_perceives_the_stale_joints_before_deciding_again() -> None:
-    run = ToyRun(QTableEngine(context(1, QTableConfig())), seed=1).run(100)
+    run = ToyRun(QTableEngine(context(1, QTableConfig(bins=(2,) * 6))), seed=1).run(100)
     sweeps = [m for m in run.macros[1:] if len(m.calls) > 1]
     assert 4 <= len(sweeps) <= 5  # one per reset (at 20, 40, 60, 80 s), unless a reset left the moved joint as predicted
     for sweep in sweeps:  # the five joints other than the one whose reading was the surprise
