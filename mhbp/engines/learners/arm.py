@@ -8,8 +8,12 @@ facts of its own motors: the clipping and the normalisation need them), never a 
 position.
 
 One macro-action per decision: one ``function_0007`` relative move of one joint (``stay`` is a
-move by 0 of a joint whose reading is refreshed, round robin), followed by ``function_0005``
-calls for the joints the learner needs to perceive again. It predicts each reading of its own
+move by 0 of a joint of the state, round robin) and, with ``look`` (the default), one
+``function_0005`` reading of another joint of the state, round robin, so a reset is noticed at
+the first decision after it even when one reading happens to match (with the benchmark's 0.5 s
+ticks and 0.25 s micro-actions the two calls fill the tick). After a surprise (below) the
+macro-action is a move by 0 and ``function_0005`` calls for the joints the learner needs to
+perceive again. It predicts each reading of its own
 macro-action (the clipped sum of what it believed and the move); a reading that differs means the
 body was moved by something else (a new episode's reset), and every other joint is then stale
 until perceived again. While a joint of its state is unknown or stale the learner does not
@@ -171,7 +175,7 @@ def check_arm_config(config: RunConfig, joints: tuple[str, ...], ranges: dict[st
 class ArmLearner:
     """The tick every right-arm learner runs; a subclass gives :meth:`decide` and :meth:`learn`.
 
-    Settings it reads from the subclass's ``Config``: ``joints``, ``delta``, ``epsilon_start``,
+    Settings it reads from the subclass's ``Config``: ``joints``, ``delta``, ``look``, ``epsilon_start``,
     ``epsilon_end``, ``epsilon_half_life_seconds``."""
 
     name = ""
@@ -190,7 +194,8 @@ class ArmLearner:
         """Which joints a decision needs fresh (perceived since the last surprise)."""
         self._f0007_perceives = ctx.config.micro_actions.f0007_perceives
         self._reward = 0.0
-        self._refresh = 0
+        self._state_joints = tuple(j for j, used in zip(self.joints, self.in_state) if used)
+        self._looks = 0
         self.decisions = 0
         self.decided_last = False
         """Whether the previous macro-action was a decision (not a perception-only one)."""
@@ -220,10 +225,17 @@ class ArmLearner:
         self.decisions += 1
         move = self.moves[choice]
         if move.joint is None:
-            used = [j for j, u in zip(self.joints, self.in_state) if u]
-            move = Move(used[self._refresh % len(used)], 0.0)
-            self._refresh += 1
-        return [self._macro(now_ns, move, ())]
+            move = Move(self._next_look(None), 0.0)
+        look = (self._next_look(move.joint),) if self.settings.look and len(self._state_joints) > 1 else ()
+        return [self._macro(now_ns, move, look)]
+
+    def _next_look(self, skip: str | None) -> str:
+        """The next joint of the state, round robin, other than ``skip``."""
+        while True:
+            joint = self._state_joints[self._looks % len(self._state_joints)]
+            self._looks += 1
+            if joint != skip:
+                return joint
 
     # ------------------------------------------------------------------ the learner's part
     def state_mask(self) -> np.ndarray:

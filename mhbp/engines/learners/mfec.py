@@ -26,15 +26,17 @@ from mhbp.engines.learners.arm import RIGHT_ARM, ArmLearner, epsilon_greedy, nor
 class MfecConfig:
     """``[engines.mfec]``."""
 
-    joints: tuple[str, ...] = RIGHT_ARM
-    """The joints the learner moves and perceives (its state and its actions)."""
-    delta: float = ranged(0.4, 0.0, 3.14, low_open=True)
+    joints: tuple[str, ...] = RIGHT_ARM[:4]
+    """The joints the learner moves and perceives (its state and its actions; the wrists barely move the hand)."""
+    delta: float = ranged(0.6, 0.0, 3.14, low_open=True)
     """Radians of one relative move."""
+    look: bool = True
+    """Each decision also reads one other joint of the state (round robin), to notice a reset sooner."""
     k: int = ranged(5, 1, 1000)
     """Neighbours averaged for a state not in the buffer."""
-    gamma: float = ranged(0.9, 0.0, 1.0)
+    gamma: float = ranged(0.95, 0.0, 1.0)
     """Discount per decision."""
-    horizon: int = ranged(20, 1, 100_000)
+    horizon: int = ranged(40, 1, 100_000)
     """Decisions whose rewards make one return."""
     capacity: int = ranged(20_000, 1, 10_000_000)
     """States kept per action."""

@@ -24,14 +24,16 @@ from mhbp.errors import ConfigError
 class QTableConfig:
     """``[engines.qtable]``."""
 
-    joints: tuple[str, ...] = RIGHT_ARM
-    """The joints the learner moves and perceives (its state and its actions)."""
-    bins: tuple[int, ...] = (3, 4, 3, 3, 1, 1)
+    joints: tuple[str, ...] = RIGHT_ARM[:4]
+    """The joints the learner moves and perceives (its actions; the wrists barely move the hand)."""
+    bins: tuple[int, ...] = (1, 6, 1, 4)
     """Bins of each joint's range, in ``joints`` order (1 = the joint is left out of the state, and
     not perceived again after a reset)."""
-    delta: float = ranged(0.4, 0.0, 3.14, low_open=True)
+    delta: float = ranged(0.6, 0.0, 3.14, low_open=True)
     """Radians of one relative move."""
-    alpha: float = ranged(0.2, 0.0, 1.0, low_open=True)
+    look: bool = True
+    """Each decision also reads one other joint of the state (round robin), to notice a reset sooner."""
+    alpha: float = ranged(0.3, 0.0, 1.0, low_open=True)
     """Learning rate."""
     gamma: float = ranged(0.9, 0.0, 0.999)
     """Discount per decision."""

@@ -80,7 +80,7 @@ def test_same_stream_same_moves_other_stream_other_moves() -> None:
 
 
 def test_every_decision_is_one_relative_move_of_a_right_arm_joint() -> None:
-    run = ToyRun(MfecEngine(context(4, MfecConfig())), seed=4).run(60)
+    run = ToyRun(MfecEngine(context(4, MfecConfig(look=False))), seed=4).run(60)
     decisions = [m for m in run.macros[1:] if len(m.calls) == 1]
     assert len(decisions) > 90 and all(m.engine == "mfec" for m in decisions)
     assert {m.calls[0].function for m in decisions} == {"function_0007"}

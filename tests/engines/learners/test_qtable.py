@@ -51,7 +51,8 @@ def test_unequal_bins_and_joints_are_refused() -> None:
 
 
 def test_first_macro_perceives_the_joints_of_the_state_then_each_decision_is_one_relative_move() -> None:
-    run = ToyRun(QTableEngine(context(3, QTableConfig(bins=(2, 3, 2, 2, 1, 1)))), seed=3).run(60)
+    settings = QTableConfig(joints=RIGHT_ARM, bins=(2, 3, 2, 2, 1, 1), delta=0.4, look=False)
+    run = ToyRun(QTableEngine(context(3, settings)), seed=3).run(60)
     first = run.macros[0]
     assert [c.function for c in first.calls] == ["function_0007"] + ["function_0005"] * 3
     assert first.calls[0].params == {"motor": RIGHT_ARM[0], "delta": 0.0}
@@ -66,13 +67,28 @@ def test_first_macro_perceives_the_joints_of_the_state_then_each_decision_is_one
 
 
 def test_after_each_reset_the_learner_perceives_the_stale_joints_before_deciding_again() -> None:
-    run = ToyRun(QTableEngine(context(1, QTableConfig(bins=(2,) * 6))), seed=1).run(100)
+    settings = QTableConfig(joints=RIGHT_ARM, bins=(2,) * 6, look=False)
+    run = ToyRun(QTableEngine(context(1, settings)), seed=1).run(100)
     sweeps = [m for m in run.macros[1:] if len(m.calls) > 1]
     assert 4 <= len(sweeps) <= 5  # one per reset (at 20, 40, 60, 80 s), unless a reset left the moved joint as predicted
     for sweep in sweeps:  # the five joints other than the one whose reading was the surprise
         assert sweep.direction == "mixed" and len(sweep.calls) == 5
         assert sweep.calls[0].params["delta"] == 0.0
         assert len({c.params["motor"] for c in sweep.calls}) == 5
+
+
+def test_with_look_each_decision_also_reads_another_joint_of_the_state_in_turn() -> None:
+    settings = QTableConfig(joints=RIGHT_ARM, bins=(2, 3, 2, 2, 1, 1), delta=0.4, look=True)
+    run = ToyRun(QTableEngine(context(2, settings)), seed=2).run(19.5)  # before the first reset
+    decisions = run.macros[1:]
+    assert len(decisions) > 30
+    looked = []
+    for m in decisions:
+        move, look = m.calls
+        assert move.function == "function_0007" and look.function == "function_0005"
+        assert look.params["motor"] != move.params["motor"] and look.params["motor"] in RIGHT_ARM[:4]
+        looked.append(look.params["motor"])
+    assert set(looked) == set(RIGHT_ARM[:4])
 
 
 def test_a_tick_while_its_macro_action_runs_makes_nothing() -> None:
