@@ -3,8 +3,9 @@
 An engine is named in a config (``[engines] extra = [...]``) in one of three ways:
 
 - a registered name: the built-ins (``babbling``, ``brainstorm``, ``understanding``, ``decision``,
-  ``curiosity``, the learners ``qtable`` and ``mfec``) are registered here by name, each pointing at its ``"module:Class"``, and
-  imported only when asked for; :meth:`EngineRegistry.register` adds more at run time;
+  ``curiosity``, ``graph``, the learners ``qtable`` and ``mfec``) are registered here by name, each
+  pointing at its ``"module:Class"``, and imported only when asked for; :meth:`EngineRegistry.register`
+  adds more at run time;
 - an entry point of the group ``mhbp.engines`` in an installed distribution's metadata
   (``[project.entry-points."mhbp.engines"] my-engine = "my_pkg.engine:MyEngine"``);
 - ``"package.module:Class"``: the module is imported and the class taken from it.

@@ -43,7 +43,9 @@ class MfecConfig:
     match_tolerance: float = ranged(1e-6, 0.0, 1.0)
     """Normalised distance within which two states are the same."""
     epsilon_start: float = ranged(0.3, 0.0, 1.0)
+    """Chance of a random action at t = 0."""
     epsilon_end: float = ranged(0.02, 0.0, 1.0)
+    """The chance of a random action it decays towards (it never stops exploring entirely)."""
     epsilon_half_life_seconds: float = ranged(120.0, 0.0, 1e7)
     """Simulated seconds in which ε halves its distance to ``epsilon_end`` (0 = always ``epsilon_end``)."""
 
