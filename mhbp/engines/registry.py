@@ -3,7 +3,8 @@
 An engine is named in a config (``[engines] extra = [...]``) in one of three ways:
 
 - a registered name: the built-ins (``babbling``, ``brainstorm``, ``understanding``, ``decision``,
-  ``curiosity``, ``graph``, the learners ``qtable`` and ``mfec``) are registered here by name, each
+  ``curiosity``, ``graph``, the learners ``qtable`` and ``mfec``, the benchmark's ``oracle`` and
+  ``random-walk``) are registered here by name, each
   pointing at its ``"module:Class"``, and imported only when asked for; :meth:`EngineRegistry.register`
   adds more at run time;
 - an entry point of the group ``mhbp.engines`` in an installed distribution's metadata
@@ -44,6 +45,8 @@ BUILTINS = {
     "graph": "mhbp.engines.graph:GraphEngine",
     "qtable": "mhbp.engines.learners.qtable:QTableEngine",
     "mfec": "mhbp.engines.learners.mfec:MfecEngine",
+    "oracle": "mhbp.engines.oracle:OracleEngine",
+    "random-walk": "mhbp.engines.random_walk:RandomWalkEngine",
 }
 """The engines that ship with mHBP, by name."""
 

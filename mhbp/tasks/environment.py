@@ -15,7 +15,9 @@ Each check draws one number ``u`` from ``named_stream(seed, "task.checks")`` and
 ``u < probability``, with ``"shuffled"`` when ``u < shuffled_rate`` whether it holds or not. The
 reward is a ``FeedbackGiven(source="task")`` made by the Understanding Engine, logged after the
 ``TaskChecked``. A timer that fires late (a long micro-action) makes every check that fell due,
-in order, at the instant it fires.
+in order, at the instant it fires. A check due at the run's very end is not made (the loop stops
+first), so a run of ``k`` whole episodes scores ``k - 1`` unless it runs a step longer (the
+benchmark's presets do).
 """
 
 from __future__ import annotations

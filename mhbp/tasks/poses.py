@@ -35,6 +35,14 @@ REACH_TARGETS: tuple[tuple[float, float, float], ...] = (
 )
 """The 4 reach targets (x, y, z in metres, world frame): right-hand positions of reachable arm poses."""
 
+REACH_POSES: tuple[tuple[float, ...], ...] = (
+    (0.5, 0.3, 0.0, -1.2, 0.0, 0.0),
+    (-0.5, 0.0, 0.0, -0.8, 0.0, 0.0),
+    (0.8, -0.3, 0.5, -0.5, 0.0, 0.0),
+    (0.0, 0.6, 1.2, -1.5, 0.0, 0.0),
+)
+"""The right-arm pose (:data:`RIGHT_ARM` order) each reach target was measured from (within 1 cm)."""
+
 NS = 1_000_000_000
 
 

@@ -61,6 +61,7 @@ def test_a_task_run_resets_checks_rewards_and_replays_identically(tmp_path, neo4
             assert {m: joints.positions[m] for m in start.positions} == start.positions
         checks = [e for e in events if isinstance(e, TaskChecked)]
         assert len(checks) == 40 and [s.episode for s in episode_scores(events)] == [0, 1]
+        assert checks[-1].t_ns == 40 * NS, "episode 1's last check comes before episode 2 starts at 40 s"
         task_rewards = [e for e in events if isinstance(e, FeedbackGiven) and e.source == "task"]
         assert len(task_rewards) == sum(c.reward > 0 for c in checks)
         assert all(c.reward in (0.0, 10.0) and (c.reward > 0) == c.holds for c in checks)
