@@ -37,7 +37,7 @@ import pytest
 from tests import markers
 
 CONSOLE_SCRIPT = Path(sys.executable).with_name("mhbp")
-SIMULATING = frozenset({"record", "replay", "body", "ship-logs", "sweep"})
+SIMULATING = frozenset({"record", "replay", "body", "ship-logs", "sweep", "benchmark"})
 """Commands that load the MuJoCo body when they run: a test that runs one carries ``mujoco``."""
 TIMEOUT_S = 120.0
 """Default bound on one command or one wait (the per-test timeout is the same)."""

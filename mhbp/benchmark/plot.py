@@ -32,7 +32,7 @@ def curves_figure(summaries: Mapping[str, AgentSummary], *, task: str, minutes: 
     names = list(summaries)
     cols = min(PER_ROW, max(1, len(names)))
     rows = -(-len(names) // cols)
-    fig = Figure(figsize=(3.2 * cols + 2.5, 4.2 + 2.6 * rows), dpi=100, layout="constrained")
+    fig = Figure(figsize=(max(10.0, 3.2 * cols + 2.5), 4.4 + 2.6 * rows), dpi=100, layout="constrained")
     FigureCanvasAgg(fig)
     grid = fig.add_gridspec(1 + rows, cols, height_ratios=[1.7] + [1.0] * rows)
     top = fig.add_subplot(grid[0, :])
@@ -47,7 +47,7 @@ def curves_figure(summaries: Mapping[str, AgentSummary], *, task: str, minutes: 
     top.set_ylim(-0.02, 1.02)
     top.set_xlabel("simulated minute")
     top.set_ylabel("time on task")
-    top.set_title(f"{task}: time on task per simulated minute, mean over seeds and 95% bootstrap band")
+    top.set_title(f"{task}: time on task per simulated minute\nmean over seeds and its 95% bootstrap band")
     top.grid(alpha=0.3)
     if names:
         top.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))

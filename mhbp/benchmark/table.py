@@ -44,11 +44,12 @@ def row(summary: stats.AgentSummary) -> list[str]:
 def summary_markdown(plan: Any, summaries: Mapping[str, stats.AgentSummary]) -> str:
     """The whole ``summary.md`` (``plan``: a :class:`~mhbp.benchmark.plan.BenchmarkPlan`)."""
     seeds = ", ".join(map(str, plan.seeds))
+    tier_text = f"tier `{plan.tier}`" + (", its seeds or length overridden" if plan.tier_overridden else "")
     lines = [
         f"# Learning benchmark: {plan.task}",
         "",
         f"{len(plan.agents)} agent(s) × {len(plan.seeds)} seed(s) ({seeds}) × {plan.minutes:g} simulated minutes"
-        f" (tier `{plan.tier}`); every figure is the mean over seeds with a 95% percentile bootstrap interval"
+        f" ({tier_text}); every figure is the mean over seeds with a 95% percentile bootstrap interval"
         f" ({stats.RESAMPLES:,} resamples, seeded).",
         "",
         "| " + " | ".join(COLUMNS) + " |",

@@ -13,6 +13,7 @@ import typer
 
 from mhbp import __version__
 from mhbp.cli import (
+    benchmark,
     body,
     db,
     decisions,
@@ -62,7 +63,7 @@ def _root(
 
 COMMANDS = (
     db, log, body, project, graph, experiments, record, tutor, decisions, replay, ship_logs, report, sweep, render, export,
-    verify,
+    verify, benchmark,
 )
 """The command modules, in the order ``mhbp --help`` lists them."""
 
