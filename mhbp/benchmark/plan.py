@@ -77,6 +77,7 @@ def parse_agents(text: str) -> tuple[str, ...]:
 
 
 def check_minutes(minutes: float, episode_seconds: float) -> float:
+    """``minutes`` as a float if a run that long scores at least one episode, else one line."""
     if isinstance(minutes, bool) or not isinstance(minutes, int | float) or not math.isfinite(minutes) or minutes <= 0:
         raise ConfigError(f"--minutes {minutes!r} must be a positive number of simulated minutes", hint="e.g. --minutes 30")
     if minutes > MAX_MINUTES:
@@ -93,6 +94,8 @@ def plan_benchmark(task: str, agents: Sequence[str], seeds: str | None = None, m
     so an interrupted benchmark has every agent on its first seeds."""
     if tier not in TIERS:
         raise ConfigError(f"--tier {tier!r} is not a tier{did_you_mean(tier, list(TIERS))}", hint=f"one of {', '.join(TIERS)}")
+    if not agents:
+        raise ConfigError("--agents names no agent", hint=f"e.g. --agents {','.join(list(AGENTS)[:2])}")
     seed_list = parse_seeds(seeds if seeds is not None else TIERS[tier].seeds)
     minutes = TIERS[tier].minutes if minutes is None else minutes
     configs = {name: benchmark_config(task, name, 1.0) for name in agents}  # names checked before the length
