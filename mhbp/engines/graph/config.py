@@ -14,8 +14,9 @@ class GraphConfig:
     channels: tuple[str, ...] = ()
     """Perception names a State is made of; empty = the right-arm motors it moves
     (``micro_actions.out_motors`` ∩ ``in_motors``, else every motor)."""
-    extra_channels: tuple[str, ...] = ()
-    """Further perception names (not motors) that are part of a State, e.g. a reach target ``Target.x``."""
+    extra_channels: tuple[str, ...] = ("Target.x", "Target.y", "Target.z")
+    """Further perception names (not motors) that are part of a State when perceived (the reach
+    task's target); the goal state is then chosen among those that agree with their readings."""
     radius: float = ranged(0.6, 0.0, 100.0, low_open=True)
     """Merged states: a reading joins a cluster whose centre is within this many channel scales
     (normalised Chebyshev distance)."""

@@ -134,7 +134,7 @@ class GraphEngine:
                     self._look_next = True
             self.belief[name] = value
             self._reading[name] = key
-        if any(c not in self.belief for c in self.channels):
+        if any(m not in self.belief for m in self.motors):
             self._look_next = True
         self._expect = {}
 
@@ -173,7 +173,7 @@ class GraphEngine:
         if rng.random() < self.epsilon:
             return self.moves[int(rng.integers(len(self.moves)))]
         allowed = [STAY, *self.moves]
-        if self.model.goal(self.s.goal_pseudo_count) is not None:
+        if self._goal() is not None:
             allowed.append(APPROACH)
         values = [self._estimate(cluster, a) for a in allowed]
         best = max(values)
@@ -217,10 +217,19 @@ class GraphEngine:
             calls.append(self._read(self._stalest(1, exclude=moved)[0]))
         return tuple(calls)
 
+    def _goal(self) -> int | None:
+        """The best-rewarded merged state among those that agree with the current readings of the
+        channels it does not move (e.g. a reach target): where to approach now."""
+        fixed = [i for i, c in enumerate(self.clusters.channels) if c not in self.motors and c in self.belief]
+        if not fixed:
+            return self.model.goal(self.s.goal_pseudo_count)
+        near = self.clusters.agreeing(self.belief, fixed)
+        return self.model.goal(self.s.goal_pseudo_count, among=near)
+
     def _approach(self) -> list[tuple[str, float]]:
         """Approximation moves: the joints farthest (in channel scales) from the goal state's centre,
         at most ``approach_step`` each towards it."""
-        goal = self.model.goal(self.s.goal_pseudo_count)
+        goal = self._goal()
         if goal is None:
             return []
         centre = self.clusters.centre(goal)

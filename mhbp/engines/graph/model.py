@@ -161,12 +161,14 @@ class TransitionModel:
 
     # ------------------------------------------------------------------ goals
 
-    def goal(self, pseudo_count: float = 2.0) -> int | None:
+    def goal(self, pseudo_count: float = 2.0, among: set[int] | None = None) -> int | None:
         """The cluster with the best weighted mean reward on arrival, if that is above 0 (ties: lowest
-        id); the mean counts ``pseudo_count`` unrewarded arrivals more, so a state rewarded often is
-        preferred to one rewarded once."""
+        id) among ``among`` (default: all); the mean counts ``pseudo_count`` unrewarded arrivals more,
+        so a state rewarded often is preferred to one rewarded once."""
         best, best_value = None, 0.0
         for cluster in sorted(self._entered):
+            if among is not None and cluster not in among:
+                continue
             total, count = self._entered[cluster]
             mean = total / (count + pseudo_count)
             if mean > best_value:

@@ -121,3 +121,10 @@ def test_arrival_reward_and_value_of_a_state() -> None:
     assert m.arrival(3) == pytest.approx(5.0)
     m.sweep(10)
     assert m.value(0) == pytest.approx(10.0) and m.value(1) == 0.0
+
+
+def test_the_goal_among_some_states() -> None:
+    m = model()
+    m.observe(0, "left", 1, [("task", 10.0)])
+    m.observe(0, "left", 2, [("task", 5.0)])
+    assert m.goal() == 1 and m.goal(among={2, 3}) == 2 and m.goal(among={3}) is None
