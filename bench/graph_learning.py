@@ -1,16 +1,18 @@
-"""The graph engine learning a task: time on task per simulated minute, beside the random walker,
-and what the engine costs per tick.
+"""The graph engine learning a task beside other engine agents: time on task per simulated
+minute, its area, and what the graph engine costs per tick.
 
-Records ``--seeds`` × ``--minutes`` of each agent in ``--agents`` (default ``graph`` and the
-reference ``random-walk``) on ``--task`` (default ``arm-over-head``), each with the benchmark's
-preset (``mhbp.benchmark.agents.benchmark_config``), the in-process memory and no graph. Every
-call of ``GraphEngine.tick`` is timed in CPU time, so the engine's cost per tick (ms) and its
-share of the run's CPU are measured in the same run. Prints per agent and seed the time on task
-of each simulated minute (``mhbp.tasks.measure.episode_scores``: complete episodes by the minute
-they start in), the early and late means, and the ratio late(graph) ÷ late(random-walk).
+Records ``--seeds`` × ``--minutes`` of each engine in ``--agents`` (default ``graph,qtable,mfec``)
+alone on ``--task`` (default ``arm-over-head``; the engine agents' set-up of
+``tests.factories.learner_runs.engine_task_config``), in-process memory, no graph; ``--set``
+changes a graph setting. Every call of ``GraphEngine.tick`` is timed in CPU time, so its cost per
+tick (ms; the ticks it decides on, not the ones it waits through) and its share of the run's CPU
+are measured in the same run. Prints per agent and seed the time on task of each simulated minute
+(complete episodes by the minute they start in, ``mhbp.tasks.measure.episode_scores``), the AUC
+(the mean of that curve), the final time on task (last 15 episodes) and, per agent, the ratio
+AUC(graph) ÷ AUC(agent) from the same seeds.
 
-    nice .venv/bin/python bench/graph_learning.py [--task arm-over-head] [--seeds 1,2,3]
-        [--minutes 10] [--agents graph,random-walk] [--set engines.graph.radius=0.6 ...] [--json]
+    nice .venv/bin/python -m bench.graph_learning [--task arm-over-head] [--seeds 1,2,3]
+        [--minutes 10] [--agents graph,qtable,mfec] [--set radius=0.6 ...] [--keep DIR] [--json]
 """
 
 from __future__ import annotations
@@ -73,19 +75,19 @@ def main() -> None:
     parser.add_argument("--task", default="arm-over-head")
     parser.add_argument("--seeds", default="1,2,3")
     parser.add_argument("--minutes", type=float, default=10.0)
-    parser.add_argument("--agents", default="graph,random-walk")
-    parser.add_argument("--set", action="append", default=[], help="engines.graph.KEY=VALUE (JSON value)")
+    parser.add_argument("--agents", default="graph,qtable,mfec")
+    parser.add_argument("--set", action="append", default=[], help="a graph setting, KEY=VALUE (JSON value)")
     parser.add_argument("--keep", type=Path, default=None, help="keep the logs in this folder")
     parser.add_argument("--json", action="store_true", help="print one JSON object as the last line")
     args = parser.parse_args()
 
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from mhbp.benchmark.agents import benchmark_config
     from mhbp.engines.graph import GraphEngine
     from mhbp.run.record import record
     from mhbp.tasks.measure import episode_scores
     from recorders.reader import read_events
+    from tests.factories.learner_runs import engine_task_config
 
     seeds = [int(s) for s in args.seeds.split(",")]
     agents = args.agents.split(",")
@@ -98,7 +100,7 @@ def main() -> None:
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.completed:.0f}/{task.total:.0f} s sim"),
                   TimeElapsedColumn()) as progress:
         for agent, seed in runs:
-            config = benchmark_config(args.task, agent, args.minutes)
+            config = engine_task_config(agent, 60 * args.minutes, args.task)
             if agent == "graph":
                 config = _with_settings(config, args.set)
             bar = progress.add_task(f"{agent} seed {seed}", total=60 * args.minutes)
@@ -110,10 +112,13 @@ def main() -> None:
             cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
             events, _ = read_events(out)
             scores = episode_scores(events)
-            ticks = spent[before:]
+            ticks = [t for t in spent[before:] if t > 20_000]  # the ticks it waits through return at once
+            curve = per_minute(scores, args.minutes)
+            kept = [v for v in curve if v is not None]
             row = results.setdefault(agent, {})
             row[str(seed)] = {
-                "per_minute": per_minute(scores, args.minutes),
+                "per_minute": curve,
+                "auc": statistics.fmean(kept) if kept else None,
                 "final": statistics.fmean(s.time_on_task for s in scores[-15:]) if scores else None,
                 "episodes": len(scores),
                 "cpu_s": cpu, "wall_s": wall,
@@ -130,13 +135,21 @@ def main() -> None:
             curve = " ".join("  -  " if v is None else f"{100 * v:4.0f}%" for v in r["per_minute"])
             cost = f"; tick {r['tick_ms_mean']:.2f} ms (p95 {r['tick_ms_p95']:.2f}), {100 * r['engine_cpu_share']:.1f}% of CPU" \
                 if r["tick_ms_mean"] is not None else ""
-            print(f"  seed {seed}: {curve} | final {100 * r['final']:.0f}%; {r['wall_s']:.0f} s wall{cost}")
+            print(f"  seed {seed}: {curve} | AUC {100 * r['auc']:.0f}% final {100 * r['final']:.0f}%; "
+                  f"{r['cpu_s']:.0f} s CPU{cost}")
         finals = [r["final"] for r in by_seed.values() if r["final"] is not None]
-        summary.setdefault("final_mean", {})[agent] = statistics.fmean(finals) if finals else None
-    fm = summary["final_mean"]
-    if fm.get("graph") and fm.get("random-walk"):
-        summary["final_ratio_graph_to_random_walk"] = fm["graph"] / fm["random-walk"]
-        print(f"\nfinal time on task, graph ÷ random-walk: {summary['final_ratio_graph_to_random_walk']:.2f}")
+        aucs = [r["auc"] for r in by_seed.values() if r["auc"] is not None]
+        summary.setdefault("mean", {})[agent] = {
+            "auc": statistics.fmean(aucs) if aucs else None, "final": statistics.fmean(finals) if finals else None,
+            "seeds_final_at_least_085": sum(f >= 0.85 for f in finals)}
+        m = summary["mean"][agent]
+        print(f"  mean: AUC {100 * m['auc']:.0f}%, final {100 * m['final']:.0f}%; final >= 85% in "
+              f"{m['seeds_final_at_least_085']} of {len(finals)} seeds")
+    graph = summary["mean"].get("graph")
+    for agent, m in summary["mean"].items():
+        if graph and agent != "graph" and m["auc"]:
+            summary.setdefault("auc_ratio_graph_to", {})[agent] = graph["auc"] / m["auc"]
+            print(f"AUC graph ÷ {agent}: {graph['auc'] / m['auc']:.2f}")
     print(f"logs in {folder}")
     if args.json:
         print(json.dumps(summary, sort_keys=True))
