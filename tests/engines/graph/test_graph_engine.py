@@ -13,45 +13,20 @@ from mhbp.config.experiments import load_config
 from mhbp.engines.registry import ENGINES
 from mhbp.errors import ConfigError
 from mhbp.replay.run import replay
-from mhbp.run.record import record, resolve_config
+from mhbp.run.options import override
+from mhbp.run.record import record
 from mhbp.tasks.measure import episode_scores
 from mhbp.tasks.poses import RIGHT_ARM
 from projections.fingerprint import graph_drop
 from recorders.events import FeedbackGiven, MacroActionCreated, StateCreated
 from recorders.reader import read_events
+from tests.factories.learner_runs import engine_task_config
 
 ARM = list(RIGHT_ARM)
 
-TASK = f"""
-extends = "experiment-11"
-description = "the graph engine on the arm-over-head task (right arm only, the task's rewards)"
-[run]
-joint_state_hz = 1.0
-[micro_actions]
-out_motors = {ARM!r}
-in_motors = {ARM!r}
-f0007_keeps_position = true
-f0007_perceives = true
-[tutor]
-kind = "none"
-[babbling]
-enabled = false
-[brainstorm]
-enabled = false
-[decision]
-enabled = false
-[engines]
-extra = ["graph"]
-interval_seconds = 0.5
-[task]
-kind = "arm-over-head"
-"""
-
-
-def task_config(tmp_path: Path, seconds: float, memory: str = "inproc"):
-    path = tmp_path / "graph-task.toml"
-    path.write_text(TASK)
-    return resolve_config(str(path), sim_seconds=seconds, memory=memory)
+def task_config(tmp_path: Path, seconds: float, memory: str = "inproc", task: str = "arm-over-head"):
+    """The graph engine alone on ``task``, as the benchmark's engine agents run."""
+    return override(engine_task_config("graph", seconds, task), memory=memory)
 
 
 def test_graph_is_a_registered_engine() -> None:
@@ -59,13 +34,14 @@ def test_graph_is_a_registered_engine() -> None:
     assert cls.name == "graph" and cls.Config().pain_weight * -0.5 < -1.0
 
 
-def test_inproc_and_neo4j_memories_give_identical_logs(tmp_path, neo4j_driver, neo4j_settings, run_id) -> None:
+@pytest.mark.parametrize("task", ["arm-over-head", "arm-over-head-distractor"])
+def test_inproc_and_neo4j_memories_give_identical_logs(task, tmp_path, neo4j_driver, neo4j_settings, run_id) -> None:
     db = neo4j_settings.database
     logs = {}
     for memory in ("inproc", "neo4j"):
         out = tmp_path / f"{memory}.mcap"
         try:
-            record(task_config(tmp_path, 90.0, memory), 1, out=out, driver=neo4j_driver, database=db, run_id=run_id,
+            record(task_config(tmp_path, 90.0, memory, task), 1, out=out, driver=neo4j_driver, database=db, run_id=run_id,
                    handle_sigint=False)
         finally:
             graph_drop(neo4j_driver, db, run_id)
@@ -76,6 +52,8 @@ def test_inproc_and_neo4j_memories_give_identical_logs(tmp_path, neo4j_driver, n
     assert made and all(e.engine == "graph" for e in made)
     rewards = [e for e in events if isinstance(e, FeedbackGiven) and e.source == "task"]
     assert rewards, "the run earned no task reward, so the comparison would not see learning"
+    if task == "arm-over-head-distractor":  # every reward category goes through both memories
+        assert {"pain", "painless"} <= {e.source for e in events if isinstance(e, FeedbackGiven)}
     assert logs["inproc"] == logs["neo4j"]
 
 
