@@ -111,3 +111,27 @@ def test_learns_the_toy_task() -> None:
         run = ToyRun(QTableEngine(context(seed, TOY)), seed=seed).run(600)
         gains.append(run.time_on_task(slice(-5, None)) - run.time_on_task(slice(0, 5)))
     assert sum(g > 0.2 for g in gains) >= 2, gains
+
+
+def test_without_f0007_perceives_the_moved_joint_is_read_by_function_0005() -> None:
+    from tests.engines.learners.toy_arm import config
+
+    run_config = config()
+    run_config = dataclasses.replace(run_config, micro_actions=dataclasses.replace(run_config.micro_actions,
+                                                                                   f0007_perceives=False))
+    engine = QTableEngine(context(0, QTableConfig(), run_config=run_config))
+    (macro,) = engine.tick(0)
+    reads = [c.params["motor"] for c in macro.calls if c.function == "function_0005"]
+    assert macro.calls[0].function == "function_0007" and reads[0] == macro.calls[0].params["motor"]
+    assert reads == ["RArmShx", "RArmElx"] and engine.senses.pending == 2  # the binned joints of the default state
+
+
+def test_a_transition_across_a_perceived_reset_is_not_learnt_from() -> None:
+    engine = QTableEngine(context(0, TOY))
+    state = np.array([0.0, 1.0])
+    engine.decide(state, epsilon=0.0)
+    engine.learn(10.0, None, surprised=True)
+    assert all(not q.any() for q in engine.table._q.values())
+    engine.decide(state, epsilon=0.0)
+    engine.learn(10.0, state, surprised=False)
+    assert sum(float(q.sum()) for q in engine.table._q.values()) == pytest.approx(TOY.alpha * 10.0)
