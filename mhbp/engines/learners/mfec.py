@@ -46,7 +46,7 @@ class MfecConfig:
     """Chance of a random action at t = 0."""
     epsilon_end: float = ranged(0.02, 0.0, 1.0)
     """The chance of a random action it decays towards (it never stops exploring entirely)."""
-    epsilon_half_life_seconds: float = ranged(120.0, 0.0, 1e7)
+    epsilon_half_life_seconds: float = ranged(300.0, 0.0, 1e7)
     """Simulated seconds in which ε halves its distance to ``epsilon_end`` (0 = always ``epsilon_end``)."""
 
 

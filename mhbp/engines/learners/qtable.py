@@ -37,8 +37,9 @@ class QTableConfig:
     """Learning rate."""
     gamma: float = ranged(0.9, 0.0, 0.999)
     """Discount per decision."""
-    q_init: float = ranged(0.0, -1_000.0, 1_000.0)
-    """Value of an action never tried (above 0: optimistic, explores more)."""
+    q_init: float = ranged(10.0, -1_000.0, 1_000.0)
+    """Value of an action never tried: above what a steady +0.5 painless reward is worth
+    (0.5 / (1 - gamma) = 5), so that reward alone never stops the learner trying the other actions."""
     epsilon_start: float = ranged(0.3, 0.0, 1.0)
     """Chance of a random action at t = 0."""
     epsilon_end: float = ranged(0.02, 0.0, 1.0)

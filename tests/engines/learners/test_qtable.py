@@ -127,11 +127,12 @@ def test_without_f0007_perceives_the_moved_joint_is_read_by_function_0005() -> N
 
 
 def test_a_transition_across_a_perceived_reset_is_not_learnt_from() -> None:
-    engine = QTableEngine(context(0, TOY))
+    settings = dataclasses.replace(TOY, q_init=0.0)
+    engine = QTableEngine(context(0, settings))
     state = np.array([0.0, 1.0])
     engine.decide(state, epsilon=0.0)
     engine.learn(10.0, None, surprised=True)
     assert all(not q.any() for q in engine.table._q.values())
     engine.decide(state, epsilon=0.0)
     engine.learn(10.0, state, surprised=False)
-    assert sum(float(q.sum()) for q in engine.table._q.values()) == pytest.approx(TOY.alpha * 10.0)
+    assert sum(float(q.sum()) for q in engine.table._q.values()) == pytest.approx(settings.alpha * 10.0)
