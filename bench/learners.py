@@ -1,8 +1,8 @@
 """The ``qtable`` and ``mfec`` learners on an episodic task: time on task per simulated minute.
 
 Records ``--seeds`` × ``--minutes`` of each engine in ``--agents`` alone on ``--task`` (the
-engine agents' set-up: ``tests.factories.learner_runs.engine_task_config``; in-process memory,
-no graph) with its default ``[engines.<name>]`` settings, and prints per agent and seed the time
+benchmark's preset, ``mhbp.benchmark.agents.benchmark_config``; in-process memory, no graph)
+with its default ``[engines.<name>]`` settings, and prints per agent and seed the time
 on task of each simulated minute (complete episodes by the minute they start in,
 ``mhbp.tasks.measure.episode_scores``), the early (first 3 minutes) and late (last 5 minutes)
 means and their ratio late ÷ early, measured in the same run.
@@ -49,10 +49,11 @@ def main() -> None:
 
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
+    from mhbp.benchmark.agents import benchmark_config
+    from mhbp.engines.registry import ENGINES
     from mhbp.run.record import record
     from mhbp.tasks.measure import episode_scores
     from recorders.reader import read_events
-    from tests.factories.learner_runs import engine_task_config
 
     seeds = [int(s) for s in args.seeds.split(",")]
     agents = args.agents.split(",")
@@ -64,8 +65,8 @@ def main() -> None:
                   TextColumn("{task.completed:.0f}/{task.total:.0f} s sim"), TimeElapsedColumn()) as progress:
         for agent in agents:
             for seed in seeds:
-                config = engine_task_config(agent, 60 * args.minutes, args.task)
-                settings[agent] = dataclasses.asdict(config.engines.settings(agent))
+                config = benchmark_config(args.task, agent, args.minutes)
+                settings[agent] = dataclasses.asdict(config.engines.settings(agent) or ENGINES.get(agent).Config())
                 bar = progress.add_task(f"{agent} seed {seed}", total=60 * args.minutes)
                 out = folder / f"{agent}-{seed}.mcap"
                 cpu0 = time.process_time()

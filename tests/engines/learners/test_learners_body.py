@@ -7,13 +7,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from mhbp.benchmark.agents import benchmark_config
 from mhbp.replay.run import replay
 from mhbp.run.record import record
 from mhbp.tasks.measure import episode_scores
 from mhbp.tasks.poses import RIGHT_ARM
 from recorders.events import MacroActionCreated, PerceptionRecorded
 from recorders.reader import read_events
-from tests.factories.learner_runs import engine_task_config
 
 LEARNERS = ("qtable", "mfec")
 
@@ -22,7 +22,7 @@ LEARNERS = ("qtable", "mfec")
 def test_a_short_run_replays_byte_identically_and_moves_only_the_right_arm(engine, tmp_path, neo4j_driver,
                                                                            neo4j_settings, cleanup) -> None:
     db = neo4j_settings.database
-    config = engine_task_config(engine, 45.0)
+    config = benchmark_config("arm-over-head", engine, minutes=0.75)
     blobs = []
     for attempt in ("a", "b"):
         out = tmp_path / f"{attempt}.mcap"
@@ -55,7 +55,7 @@ def test_a_short_run_replays_byte_identically_and_moves_only_the_right_arm(engin
 @pytest.mark.parametrize("engine", LEARNERS)
 def test_time_on_task_rises_over_five_simulated_minutes(engine, tmp_path, neo4j_driver, neo4j_settings) -> None:
     """For at least 2 of 3 seeds the last 5 episodes hold the task longer than the first 5."""
-    config = engine_task_config(engine, 300.0)
+    config = benchmark_config("arm-over-head", engine, minutes=5.0)
     rises = []
     for seed in (1, 2, 3):
         out = tmp_path / f"{seed}.mcap"
