@@ -26,6 +26,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from bench.learners import per_minute
+
 
 def _timed_tick(cls: Any, spent: list[int]) -> Any:
     original = cls.tick
@@ -59,15 +61,6 @@ def _with_settings(config: Any, pairs: list[str]) -> Any:
     if "graph" not in dict(tables):
         tables = (*tables, ("graph", settings))
     return dataclasses.replace(config, engines=dataclasses.replace(config.engines, tables=tables))
-
-
-def per_minute(scores: list[Any], minutes: float) -> list[float | None]:
-    """Mean time on task of the complete episodes starting in each simulated minute."""
-    out: list[float | None] = []
-    for m in range(int(minutes)):
-        inside = [s.time_on_task for s in scores if m * 60e9 <= s.start_ns < (m + 1) * 60e9]
-        out.append(statistics.fmean(inside) if inside else None)
-    return out
 
 
 def main() -> None:
