@@ -3,36 +3,21 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
 from mhbp.benchmark import stats
 from mhbp.benchmark.stats import seed_result, summarise
+from mhbp.tasks.measure import EpisodeScore
 
 EPISODE_NS = 20_000_000_000
 
 
-@dataclass(frozen=True)
-class Score:
-    """An episode's score, shaped like ``mhbp.tasks.measure.EpisodeScore``."""
-
-    episode: int
-    start_ns: int
-    checks: int
-    held: int
-    first_success_s: float | None
-
-    @property
-    def time_on_task(self) -> float:
-        return self.held / self.checks
-
-
-def episodes(held: list[int], checks: int = 20) -> list[Score]:
+def episodes(held: list[int], checks: int = 20) -> list[EpisodeScore]:
     """Consecutive 20 s episodes holding ``held[i]`` of their checks (the first held check comes first)."""
     return [
-        Score(i, i * EPISODE_NS, checks, h, None if h == 0 else float(checks - h + 1))
+        EpisodeScore(i, i * EPISODE_NS, checks, h, None if h == 0 else float(checks - h + 1))
         for i, h in enumerate(held)
     ]
 
