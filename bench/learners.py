@@ -50,7 +50,7 @@ def main() -> None:
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     from mhbp.benchmark.agents import benchmark_config
-    from mhbp.engines.registry import ENGINES
+    from mhbp.registry import ENGINES
     from mhbp.run.record import record
     from mhbp.tasks.measure import episode_scores
     from recorders.reader import read_events

@@ -1,15 +1,55 @@
-"""Where the project's files live: the repository root and its data folders."""
+"""Where mHBP's files live.
+
+What the CLI reads ships inside the package and is found with :mod:`importlib.resources`, so an
+installed wheel works from any folder: the Cypher statements (``mhbp/cypher/``), the experiment
+configs (``mhbp/experiments/``), the Atlas body (``mhbp/body/atlas.xml``) and the Foxglove layout
+(``mhbp/view/foxglove-layout.json``). The shipped logs and golden dumps are part of the
+repository only (``data/logs/``, ``data/golden/``): :data:`REPO_ROOT` is the checkout the package
+runs from, None for an installed wheel.
+"""
 
 from __future__ import annotations
 
 import os
+from importlib.resources import files
 from pathlib import Path
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
-CYPHER_DIR = REPO_ROOT / "cypher"
-EXPERIMENTS_DIR = REPO_ROOT / "experiments"
-DATA_DIR = REPO_ROOT / "data"
+
+def _package_dir(package: str) -> Path:
+    """The folder of ``package`` (a file-system install: wheels and checkouts alike)."""
+    return Path(str(files(package)))
+
+
+PACKAGE_DIR = _package_dir("mhbp")
+CYPHER_DIR = PACKAGE_DIR / "cypher"
+EXPERIMENTS_DIR = PACKAGE_DIR / "experiments"
+BODIES_DIR = PACKAGE_DIR / "body"
+FOXGLOVE_LAYOUT = PACKAGE_DIR / "view" / "foxglove-layout.json"
+
+
+def _checkout() -> Path | None:
+    """The repository root when the package runs from a checkout (editable install), else None."""
+    root = PACKAGE_DIR.parent
+    return root if (root / "pyproject.toml").is_file() and (root / "data").is_dir() else None
+
+
+REPO_ROOT: Path | None = _checkout()
+"""The repository checkout, None when mHBP is installed from a wheel."""
+DATA_DIR = (REPO_ROOT or PACKAGE_DIR.parent) / "data"
+"""The repository's ``data/`` (shipped logs and golden dumps); absent in a wheel install."""
 LOGS_DIR = DATA_DIR / "logs"
+SHIPPED_LOGS_NOTE = "the shipped logs live in the repository's data/logs (git clone the mHBP repository to use them)"
+"""What to say when a command needs the shipped logs and this install has none."""
+
+
+def shown(path: Path) -> str:
+    """A path as a user reads it: relative to the checkout when inside it, else as given."""
+    if REPO_ROOT is not None:
+        try:
+            return str(Path(path).resolve().relative_to(REPO_ROOT))
+        except ValueError:
+            pass
+    return str(path)
 
 
 def cache_dir() -> Path:

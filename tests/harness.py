@@ -140,9 +140,11 @@ def run(*args: object, env: dict[str, str] | None = None, cwd: Path | None = Non
     return Result(code, out, err, out + err)
 
 
-def console(*args: object, env: dict[str, str] | None = None, cwd: Path | None = None, timeout: float = TIMEOUT_S) -> Result:
-    """``.venv/bin/mhbp ARGS…`` to the end in a fresh interpreter (slow: seconds of imports)."""
-    done = subprocess.run([str(CONSOLE_SCRIPT), *map(str, args)], capture_output=True, text=True, cwd=cwd,
+def console(*args: object, env: dict[str, str] | None = None, cwd: Path | None = None, timeout: float = TIMEOUT_S,
+            script: Path = CONSOLE_SCRIPT) -> Result:
+    """``.venv/bin/mhbp ARGS…`` to the end in a fresh interpreter (slow: seconds of imports); ``script``
+    names another installation's console script (e.g. a wheel installed into a fresh venv)."""
+    done = subprocess.run([str(script), *map(str, args)], capture_output=True, text=True, cwd=cwd,
                           env={**base_env(), **(env or {})}, stdin=subprocess.DEVNULL, timeout=timeout)
     _needs_mujoco_marker(args, done.returncode == 0)
     return Result(done.returncode, done.stdout, done.stderr, done.stdout + done.stderr)

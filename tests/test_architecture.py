@@ -257,11 +257,55 @@ def test_function_level_imports_say_why() -> None:
 
 
 def test_cypher_holds_only_the_applications_statements() -> None:
-    """Every statement in ``cypher/`` is one the application runs (named in ``mhbp`` or
+    """Every statement in ``mhbp/cypher/`` is one the application runs (named in ``mhbp`` or
     ``projections``); test fixtures live in ``tests/cypher/``, benchmark queries in ``bench/cypher/``."""
     from mhbp import cypher
 
     source = "\n".join(p.read_text() for p in python_files(LAYERED).values())
     unused = [n for n in cypher.names() if f'"{n}"' not in source and f"'{n}'" not in source]
     assert len(cypher.names()) > 20
-    assert not unused, f"statements in cypher/ that no application module runs: {unused}"
+    assert not unused, f"statements in mhbp/cypher/ that no application module runs: {unused}"
+
+
+def imports_between(importers: str, imported: str, allowed: tuple[str, ...] = ()) -> list[str]:
+    """``file:line: a imports b`` for each module under ``importers`` that imports one under ``imported``
+    (at any depth, inside functions too), except the modules named in ``allowed``."""
+    files = python_files(LAYERED)
+    known = set(files)
+    bad = []
+    for name, path in files.items():
+        if not (name == importers or name.startswith(importers + ".")) or name in allowed:
+            continue
+        for imp in imports_of(name, path, known):
+            if imp.module == imported or imp.module.startswith(imported + "."):
+                bad.append(f"{path.relative_to(ROOT)}:{imp.line}: {name} imports {imp.module}")
+    return bad
+
+
+def test_config_never_imports_the_engines() -> None:
+    """The config names engines through :data:`mhbp.registry.ENGINES` (lazy ``module:Class`` targets);
+    it never imports an engine module itself."""
+    bad = imports_between("mhbp.config", "mhbp.engines")
+    assert not bad, "mhbp.config imports the engines:\n" + "\n".join(bad)
+
+
+def test_imports_between_finds_a_planted_import() -> None:
+    """The check itself: the replay imports the run (a real edge), the ground floor imports no engine."""
+    assert imports_between("mhbp.replay", "mhbp.run")
+    assert not imports_between("mhbp.errors", "mhbp.engines")
+
+
+def test_one_registry() -> None:
+    """Named things are found through ``mhbp.registry.Registry`` only: no other module defines a
+    registry class or reads entry points itself."""
+    bad = []
+    for name, path in python_files(LAYERED).items():
+        if name == "mhbp.registry":
+            continue
+        tree = ast.parse(path.read_text(), filename=str(path))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ClassDef) and node.name.endswith("Registry"):
+                bad.append(f"{path.relative_to(ROOT)}:{node.lineno}: class {node.name}")
+            if isinstance(node, ast.Attribute) and node.attr == "entry_points":
+                bad.append(f"{path.relative_to(ROOT)}:{node.lineno}: reads entry points")
+    assert not bad, "registries outside mhbp/registry.py:\n" + "\n".join(bad)

@@ -1,4 +1,4 @@
-"""Named statements load from a folder: production ``cypher/``, the tests' ``tests/cypher/``."""
+"""Named statements load from a folder: production ``mhbp/cypher/``, the tests' ``tests/cypher/``."""
 
 from __future__ import annotations
 

@@ -25,7 +25,7 @@ import mujoco
 import numpy as np
 
 from mhbp.errors import BodyError, did_you_mean
-from mhbp.paths import DATA_DIR
+from mhbp.paths import BODIES_DIR
 
 DEFAULT_KEYFRAME = "default"
 CAMERA_GRID = (3, 3)
@@ -101,10 +101,10 @@ class Body:
 
 
 def resolve_path(name_or_path: str) -> tuple[str, Path]:
-    """``atlas`` → ``data/atlas.xml``; a bare name ``x`` → ``data/body_x.xml`` if present; else a path."""
+    """``atlas`` → the shipped ``mhbp/body/atlas.xml``; a bare name ``x`` → ``mhbp/body/body_x.xml`` if present; else a path."""
     candidates: list[Path] = []
     if "/" not in name_or_path and not name_or_path.endswith(".xml"):
-        candidates = [DATA_DIR / f"{name_or_path}.xml", DATA_DIR / f"body_{name_or_path}.xml"]
+        candidates = [BODIES_DIR / f"{name_or_path}.xml", BODIES_DIR / f"body_{name_or_path}.xml"]
         for path in candidates:
             if path.is_file():
                 return name_or_path, path

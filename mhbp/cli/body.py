@@ -16,7 +16,7 @@ body_app = typer.Typer(
     no_args_is_help=True,
 )
 
-_BODY = typer.Option("atlas", "--body", "-b", help="'atlas' (data/atlas.xml) or the path of an MJCF .xml file.")
+_BODY = typer.Option("atlas", "--body", "-b", help="'atlas' (the shipped Atlas humanoid) or the path of an MJCF .xml file.")
 
 
 @body_app.command("info")

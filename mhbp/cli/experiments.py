@@ -16,7 +16,7 @@ from mhbp.config.experiments import config_diff, list_experiments, load_chain
 
 experiments_app = typer.Typer(
     help=(
-        "The thesis experiments (experiments/*.toml). Without a subcommand: list them, one line "
+        "The thesis experiments (mhbp/experiments/*.toml). Without a subcommand: list them, one line "
         "each (name, the experiment it extends, what it changes)."
     ),
     invoke_without_command=True,
@@ -32,7 +32,7 @@ def _list(ctx: typer.Context) -> None:
         return
     infos = list_experiments()
     if not infos:
-        typer.echo("no experiment files in experiments/")
+        typer.echo("no experiment files in mhbp/experiments/")
         return
     width = max(len(i.name) for i in infos)
     parents = [_parent_text(i.extends, i.revert) for i in infos]

@@ -36,7 +36,7 @@ def foxglove_command(
     """Export a recorded run for Foxglove: the body's frame transforms (foxglove.FrameTransforms, every
     body, --fps per simulated second) and its geoms as scene primitives (foxglove.SceneUpdate), with the
     run's rewards, decisions and tutor input as plottable JSON topics and a foxglove.Log line per event.
-    Open the file in Foxglove and import the layout data/foxglove-layout.json (3D view, reward and
+    Open the file in Foxglove and import the layout mhbp/view/foxglove-layout.json that ships with the package (3D view, reward and
     decision plots, decision log).
 
     Example: mhbp export foxglove experiment-09 -o exp9.mcap

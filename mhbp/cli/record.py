@@ -59,6 +59,7 @@ def record_command(
     """Run an experiment: the agent babbles, brainstorms, decides and is rewarded while every event
     goes to an MCAP log and (see --graph) into the Neo4j graph. Ctrl-C ends the run cleanly (the log is complete)."""
     # deferred: command body; 'mhbp --help' stays fast
+    from mhbp.paths import FOXGLOVE_LAYOUT
     from mhbp.run.record import record, resolve_config
 
     config = resolve_config(target, sim_seconds=sim_seconds, tutor=tutor, body=body, memory=memory)
@@ -72,7 +73,7 @@ def record_command(
     progress, on_step, on_start = _progress(total, quiet)
     try:
         if live is not None:
-            typer.echo(f"foxglove: live view on {live.url} (Foxglove: Open connection → Foxglove WebSocket; layout data/foxglove-layout.json)")
+            typer.echo(f"foxglove: live view on {live.url} (Foxglove: Open connection → Foxglove WebSocket; layout {FOXGLOVE_LAYOUT})")
         with progress if progress is not None else _Null():
             result = record(config, seed, out=output, realtime=realtime, on_step=on_step, on_start=on_start, run_id=run_id,
                             observers=[live] if live is not None else (), graph=graph)

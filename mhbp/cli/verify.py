@@ -8,7 +8,7 @@ import typer
 
 from mhbp.cli._errors import one_line_errors
 from mhbp.errors import LogError
-from mhbp.paths import LOGS_DIR
+from mhbp.paths import LOGS_DIR, REPO_ROOT, SHIPPED_LOGS_NOTE
 
 
 @one_line_errors
@@ -28,7 +28,8 @@ def verify_thesis(
 
     paths = list(logs or sorted(LOGS_DIR.glob("*.mcap")))
     if not paths:
-        raise LogError(f"no logs to judge: none given and none in {LOGS_DIR}", hint="pass LOGS, or run 'mhbp ship-logs'")
+        hint = "pass LOGS, or run 'mhbp ship-logs'" if REPO_ROOT is not None else f"pass LOGS ({SHIPPED_LOGS_NOTE})"
+        raise LogError(f"no logs to judge: none given and none in {LOGS_DIR}", hint=hint)
     for path in paths:
         if not path.is_file():
             raise LogError(f"no log file at {path}", hint="give the path of an .mcap log written by 'mhbp record'")

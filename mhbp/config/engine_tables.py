@@ -1,6 +1,6 @@
 """The ``[engines]`` section: the extra engines, their timer, and each engine's own table.
 
-``[engines]`` holds ``extra`` (which engines run, see :mod:`mhbp.engines.registry`) and
+``[engines]`` holds ``extra`` (which engines run, see :mod:`mhbp.registry`) and
 ``interval_seconds``; every other key is an engine's own table, ``[engines.<name>]``, named by
 the engine class's ``name`` and validated by its ``Config`` dataclass with the same one-line
 errors and "did you mean" as the core sections. The resolved config carries a complete table
@@ -18,7 +18,7 @@ import dataclasses
 from typing import Any
 
 from mhbp.config.fields import check_fields
-from mhbp.engines.registry import ENGINES, config_class
+from mhbp.registry import ENGINES, config_class
 from mhbp.errors import ConfigError, RegistryError, did_you_mean
 
 SCALARS = ("extra", "interval_seconds")

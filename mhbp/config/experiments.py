@@ -1,4 +1,4 @@
-"""Experiment files: ``experiments/<name>.toml`` resolved into a typed :class:`RunConfig`.
+"""Experiment files: ``mhbp/experiments/<name>.toml`` resolved into a typed :class:`RunConfig`.
 
 A file holds, at top level, ``extends`` (the parent experiment), optionally ``revert``,
 ``description`` and ``thesis_result``, and then one TOML table per config section
@@ -15,7 +15,7 @@ value), before this file's own keys apply. The thesis disables experiment 5 agai
 experiment 6 this way.
 
 ``extends`` and ``revert`` take an experiment name (looked up next to the file, then in
-``experiments/``) or a path ending in ``.toml`` relative to the file.
+``mhbp/experiments/``) or a path ending in ``.toml`` relative to the file.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from typing import Any
 from mhbp.config import schema
 from mhbp.config.model import RunConfig
 from mhbp.errors import ConfigError, did_you_mean
-from mhbp.paths import EXPERIMENTS_DIR, REPO_ROOT
+from mhbp.paths import EXPERIMENTS_DIR, shown
 
 FILE_KEYS = ("extends", "revert", "description", "thesis_result")
 """Top-level keys an experiment file may hold besides the section tables."""
@@ -53,17 +53,9 @@ class ExperimentInfo:
     """Section → key → value, exactly the keys this file sets."""
 
 
-def _show(path: Path) -> str:
-    """A path as the user reads it: relative to the repository when inside it."""
-    try:
-        return str(path.resolve().relative_to(REPO_ROOT))
-    except ValueError:
-        return str(path)
-
-
 def read_experiment(path: Path) -> ExperimentInfo:
     """Parse and type-check one file, without resolving its parent."""
-    where = _show(path)
+    where = shown(path)
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
@@ -114,7 +106,7 @@ def _find(ref: str, base: ExperimentInfo, key: str) -> Path:
     if ref.endswith(".toml") or "/" in ref:
         path = (base.path.parent / ref).resolve()
         if not path.is_file():
-            raise ConfigError(f"{_show(base.path)}: {key} = '{ref}': no such file {path}")
+            raise ConfigError(f"{shown(base.path)}: {key} = '{ref}': no such file {path}")
         return path
     for folder in (base.path.parent, EXPERIMENTS_DIR):
         candidate = folder / f"{ref}.toml"
@@ -122,7 +114,7 @@ def _find(ref: str, base: ExperimentInfo, key: str) -> Path:
             return candidate.resolve()
     known = _known_names(base.path.parent, EXPERIMENTS_DIR)
     raise ConfigError(
-        f"{_show(base.path)}: {key} = '{ref}' names no experiment{did_you_mean(ref, known)}; "
+        f"{shown(base.path)}: {key} = '{ref}' names no experiment{did_you_mean(ref, known)}; "
         f"known: {', '.join(known) or 'none'}"
     )
 
@@ -133,7 +125,7 @@ def _resolve(path: Path, stack: tuple[Path, ...]) -> list[tuple[ExperimentInfo, 
     if path in stack:
         cycle = [*stack[stack.index(path):], path]
         raise ConfigError(
-            "cycle in 'extends': " + " -> ".join(_show(p) for p in cycle),
+            "cycle in 'extends': " + " -> ".join(shown(p) for p in cycle),
             hint="make one of these files extend an experiment outside the cycle",
         )
     info = read_experiment(path)
@@ -147,7 +139,7 @@ def _resolve(path: Path, stack: tuple[Path, ...]) -> list[tuple[ExperimentInfo, 
         position = next((i for i, (a, _) in enumerate(chain) if a.path.resolve() == target), None)
         if position is None:
             raise ConfigError(
-                f"{_show(path)}: revert = '{info.revert}' is not an ancestor of {info.name}",
+                f"{shown(path)}: revert = '{info.revert}' is not an ancestor of {info.name}",
                 hint="revert can only undo an experiment this one extends, directly or not",
             )
         before = chain[position - 1][1] if position > 0 else schema.default_values()
@@ -169,11 +161,11 @@ def _resolve(path: Path, stack: tuple[Path, ...]) -> list[tuple[ExperimentInfo, 
 
 def _config(info: ExperimentInfo, values: Values) -> RunConfig:
     meta = {"experiment": info.name, "description": info.description, "thesis_result": info.thesis_result}
-    return schema.build(values, meta, where=_show(info.path))
+    return schema.build(values, meta, where=shown(info.path))
 
 
 def experiment_path(name_or_path: str | Path) -> Path:
-    """The file for an experiment name (in ``experiments/``) or a path to a TOML file."""
+    """The file for an experiment name (in ``mhbp/experiments/``) or a path to a TOML file."""
     text = str(name_or_path)
     if isinstance(name_or_path, Path) or text.endswith(".toml") or "/" in text:
         path = Path(text)

@@ -1,6 +1,6 @@
 """The run config: typed, documented fields; defaults are the thesis baseline (table 13).
 
-A config is resolved from ``experiments/<name>.toml`` files, each naming the
+A config is resolved from ``mhbp/experiments/<name>.toml`` files, each naming the
 experiment it ``extends`` and carrying only its own changes. The resolved config
 is written into every log's run header (``RunConfig.to_dict()``), and a replay
 rebuilds it from there (``mhbp.config.schema.config_from_dict``, as strict as a TOML file).
@@ -55,7 +55,7 @@ class RunSection:
 @dataclass(frozen=True)
 class BodySection:
     path: str = "atlas"
-    """``atlas`` (the shipped body, ``data/atlas.xml``) or a path to another MJCF file."""
+    """``atlas`` (the shipped body, ``mhbp/body/atlas.xml``) or a path to another MJCF file."""
 
 
 @dataclass(frozen=True)
@@ -199,7 +199,7 @@ class EnginesSection:
 
     extra: tuple[str, ...] = ()
     """Engines to run, each named by a registered name (e.g. ``curiosity``), an entry point of the
-    group ``mhbp.engines`` or ``"package.module:Class"`` (see ``mhbp.engines.registry``); each runs
+    group ``mhbp.engines`` or ``"package.module:Class"`` (see ``mhbp.registry``); each runs
     on its own timer after the built-in engines, in this order."""
     interval_seconds: float = ranged(1.0, 0.01, 86_400.0)
     """Simulation time between two ticks of each extra engine."""

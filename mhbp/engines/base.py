@@ -1,5 +1,5 @@
 """What every engine gets (:class:`EngineContext`), and building an engine by name (:func:`create_engine`;
-the names are found by :mod:`mhbp.engines.registry`).
+the names are found by :mod:`mhbp.registry`).
 
 An engine reads only what its :class:`EngineContext` gives it — the run config, its own random
 stream, the episode memory (``mhbp.engines.memory``: in-process or the live graph, the same
@@ -16,7 +16,7 @@ import numpy as np
 
 from mhbp.config.model import RunConfig
 from mhbp.engines.memory.neo4j import Neo4jMemory
-from mhbp.engines.registry import ENGINES
+from mhbp.registry import ENGINES
 from mhbp.graphdb.read import GraphReader
 from mhbp.ids import IdCounter
 from mhbp.seeding import named_stream
@@ -74,5 +74,5 @@ def engine_rng(seed: int, name: str) -> np.random.Generator:
 
 
 def create_engine(name: str, ctx: EngineContext) -> Engine:
-    """Build the engine ``name`` names (see :mod:`mhbp.engines.registry`); an unknown name gets "did you mean"."""
+    """Build the engine ``name`` names (see :mod:`mhbp.registry`); an unknown name gets "did you mean"."""
     return ENGINES.get(name)(ctx)

@@ -8,7 +8,7 @@ only the episode memory (``ctx.memory``) and writes nothing but events.
 Enable it with ``[engines] extra = ["curiosity"]``. A new engine is the same: one class with
 ``name``, ``__init__(ctx)``, ``tick(now_ns)`` and, if it has settings, a frozen dataclass ``Config``
 (its ``[engines.<name>]`` table); named in ``extra`` as ``"package.module:Class"``, by an entry point
-of the group ``mhbp.engines``, or by a name registered in :mod:`mhbp.engines.registry`.
+of the group ``mhbp.engines``, or by a name registered in :mod:`mhbp.registry`.
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@ from mhbp import cypher
 
 
 class GraphReader:
-    """Runs named read queries from ``cypher/``, always scoped to one run (``$run``)."""
+    """Runs named read queries from ``mhbp/cypher/``, always scoped to one run (``$run``)."""
 
     def __init__(self, driver: neo4j.Driver, database: str, run_id: str) -> None:
         self._driver = driver

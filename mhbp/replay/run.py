@@ -31,7 +31,7 @@ from mhbp.config.experiments import list_experiments
 from mhbp.config.schema import config_from_dict
 from mhbp.errors import LogError, ReplayMismatchError, did_you_mean
 from mhbp.graphdb.connect import driver_or_open
-from mhbp.paths import LOGS_DIR
+from mhbp.paths import LOGS_DIR, REPO_ROOT, SHIPPED_LOGS_NOTE
 from mhbp.replay.compare import Difference
 from mhbp.replay.sink import CheckingSink, Diverged, check
 from mhbp.run.header import derived_run_id, make_header
@@ -88,6 +88,9 @@ def resolve_log(target: str) -> Path:
 
     names = [info.name for info in list_experiments()]
     if target in names:
+        if REPO_ROOT is None:
+            raise LogError(f"experiment {target!r}: this installation has no shipped logs; {SHIPPED_LOGS_NOTE}",
+                           hint=f"or record one: mhbp record {target} -o {target}.mcap, then mhbp replay {target}.mcap")
         raise LogError(
             f"experiment {target!r} has no shipped log ({shipped} does not exist)",
             hint=f"record it with 'mhbp ship-logs --only {target}'",

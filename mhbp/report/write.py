@@ -31,7 +31,7 @@ from mhbp.report.thesis_claims import CLAIMS, Verdict, verdict_of_log
 MINUTE_CURVES = ("experiment-11",)
 """Experiments whose logs get per-simulated-minute curves (the thesis ran 11 for 3 hours)."""
 from mhbp.errors import MhbpError
-from mhbp.paths import LOGS_DIR, REPO_ROOT
+from mhbp.paths import LOGS_DIR, shown
 
 DEFAULT_OUT = Path("out/report")
 
@@ -152,18 +152,11 @@ def render_minutes(figs: Sequence[RunFigures], labels: Sequence[str], minutes: d
     return "\n".join(lines) + ("\n" if lines else "")
 
 
-def _shown(path: Path) -> str:
-    try:
-        return str(path.resolve().relative_to(REPO_ROOT))
-    except ValueError:
-        return str(path)
-
-
 def write_report(inputs: Sequence[Path], out_dir: Path = DEFAULT_OUT, *, work_dir: Path | None = None) -> Report:
     """Load every run, compute the figures, then write the report into ``out_dir``."""
     if not inputs:
         raise MhbpError(
-            f"no logs to report on: none given and no {_shown(LOGS_DIR)}/experiment-*.mcap",
+            f"no logs to report on: none given and no {shown(LOGS_DIR)}/experiment-*.mcap",
             hint="record one with `mhbp record experiment-01`, or pass LOGS",
         )
     existing = next(p for p in (out_dir, *out_dir.parents) if p.exists())
@@ -175,7 +168,7 @@ def write_report(inputs: Sequence[Path], out_dir: Path = DEFAULT_OUT, *, work_di
     with tempfile.TemporaryDirectory(prefix="mhbp-report-", dir=work_dir) as scratch:
         for i, path in enumerate(inputs):
             for run in load_runs(Path(path), Path(scratch) / f"{i:03d}"):
-                run.source = _shown(Path(path))
+                run.source = shown(Path(path))
                 runs.append(run)
             if Path(path).suffix == ".mcap":
                 events, v = verdict_of_log(Path(path))

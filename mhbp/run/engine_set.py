@@ -3,7 +3,7 @@ episode memory (what the built-in engines read) and its graph reader (None witho
 
 The four built-in engines (babbling, brainstorm, understanding, decision — the last only when
 ``decision.enabled``) and the extra engines of ``engines.extra``, in that order, each found by
-:mod:`mhbp.engines.registry` and given its ``[engines.<name>]`` settings (``EngineContext.settings``).
+:mod:`mhbp.registry` and given its ``[engines.<name>]`` settings (``EngineContext.settings``).
 An extra engine must have ``tick(now_ns) -> list[Event]``, so the loop can run it on its timer.
 The stream of an extra engine is keyed by how ``engines.extra`` names it.
 """
@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 from mhbp.config.model import RunConfig
 from mhbp.engines.base import EngineContext, create_engine
-from mhbp.engines.registry import ENGINES, config_class
+from mhbp.registry import ENGINES, config_class
 from mhbp.engines.understanding import UnderstandingEngine
 from mhbp.errors import ConfigError
 from mhbp.graphdb.read import GraphReader

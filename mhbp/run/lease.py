@@ -3,7 +3,7 @@
 A run id comes from experiment, seed, config and body, so the same command in two terminals (or
 two jobs on one Neo4j) shares it; both would drop and rewrite the same nodes. A recording that
 writes the graph therefore first takes a ``(:RunLease {run, owner, expires})`` node in one
-parameterised statement (``cypher/lease_acquire.cypher``); the second one is refused with one line.
+parameterised statement (``mhbp/cypher/lease_acquire.cypher``); the second one is refused with one line.
 
 * ``owner`` is ``host/pid/process start time/nonce``: a lease whose owner process is gone from this
   host (or was replaced by another process with the same pid) is taken over at once, so a recorder

@@ -1,4 +1,4 @@
-"""The Foxglove layout shipped in ``data/foxglove-layout.json``, built with the SDK's layout model.
+"""The Foxglove layout shipped in ``mhbp/view/foxglove-layout.json`` (:data:`mhbp.paths.FOXGLOVE_LAYOUT`), built with the SDK's layout model.
 
 Left: a 3D panel on the ``world`` frame with the body's scene and transforms. Right, from top:
 a plot of the rewards (each one, and the running sum), a plot of the Decision Engine's cycles
@@ -11,9 +11,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from mhbp.paths import DATA_DIR
+from mhbp.paths import FOXGLOVE_LAYOUT
 
-LAYOUT_PATH = DATA_DIR / "foxglove-layout.json"
+LAYOUT_PATH = FOXGLOVE_LAYOUT
 
 
 def layout_json() -> str:

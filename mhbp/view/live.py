@@ -8,7 +8,7 @@ every event as it is logged. It reads the controller's ``qpos`` into its own ``M
 never touches the run, so the log's bytes are the same with or without it.
 
 In Foxglove: Open connection → Foxglove WebSocket → ``ws://127.0.0.1:PORT``, then import
-``data/foxglove-layout.json``. A human tutor (``--tutor human --realtime``) watches there and
+``mhbp/view/foxglove-layout.json``. A human tutor (``--tutor human --realtime``) watches there and
 rewards with ``mhbp tutor reward``.
 """
 

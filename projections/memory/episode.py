@@ -12,7 +12,7 @@ event *k* it holds exactly what projecting the first *k* events builds, with not
   appends in that order and inserts late nodes at their place). Forward in time the chain is a
   DAG, so a bounded forward walk is an acyclic path, as APOC's ``NODE_PATH`` uniqueness asks.
 
-Every query method answers what the ``cypher/`` statement of the same name answers, row for row
+Every query method answers what the ``mhbp/cypher/`` statement of the same name answers, row for row
 and in the same order (the Cypher rows normalised: no ``[null, null]`` placeholder pairs).
 """
 

@@ -8,7 +8,7 @@ from mhbp.benchmark.agents import AGENTS, ENGINE_AGENTS, TASKS, benchmark_config
 from mhbp.config.engine_tables import complete
 from mhbp.config.experiments import load_config
 from mhbp.config.schema import config_from_dict
-from mhbp.engines.registry import ENGINES
+from mhbp.registry import ENGINES
 from mhbp.errors import ConfigError
 from mhbp.tasks.poses import RIGHT_ARM
 

@@ -9,7 +9,7 @@ import pytest
 
 from mhbp.body import load_body
 from mhbp.errors import BodyError
-from mhbp.paths import DATA_DIR
+from mhbp.paths import BODIES_DIR
 
 ATLAS_MOTORS = {
     "BackUbx", "NeckAy",
@@ -42,7 +42,7 @@ def test_atlas_mass_sensors_and_sites() -> None:
 
 def test_sha256_is_of_the_file_bytes() -> None:
     body = load_body("atlas")
-    assert body.sha256 == hashlib.sha256((DATA_DIR / "atlas.xml").read_bytes()).hexdigest()
+    assert body.sha256 == hashlib.sha256((BODIES_DIR / "atlas.xml").read_bytes()).hexdigest()
     assert body.name == "atlas"
 
 

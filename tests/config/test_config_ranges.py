@@ -13,7 +13,7 @@ from mhbp.config.experiments import load_config
 from mhbp.config.schema import config_from_dict
 from mhbp.config.fields import Range, dataclass_types, field_ranges
 from mhbp.config.model import RunConfig
-from mhbp.engines.registry import ENGINES, config_class
+from mhbp.registry import ENGINES, config_class
 from mhbp.errors import ConfigError
 from mhbp.run.options import override
 

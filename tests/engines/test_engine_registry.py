@@ -13,7 +13,7 @@ from mhbp.config.engine_tables import upgrade_header_config
 from mhbp.config.experiments import load_config
 from mhbp.config.schema import config_from_dict
 from mhbp.engines.curiosity import CuriosityConfig, CuriosityEngine
-from mhbp.engines.registry import ENGINES, GROUP
+from mhbp.registry import ENGINE_GROUP as GROUP, ENGINES
 from mhbp.errors import ConfigError, RegistryError
 from mhbp.replay.run import replay
 from mhbp.paths import LOGS_DIR

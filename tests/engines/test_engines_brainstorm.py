@@ -9,7 +9,7 @@ from mhbp.body import Controller, load_body
 from mhbp.config.model import RunConfig
 from mhbp.seeding import named_stream
 from mhbp.engines.base import EngineContext, create_engine, engine_rng
-from mhbp.engines.registry import ENGINES
+from mhbp.registry import ENGINES
 from mhbp.engines.brainstorm import BrainstormEngine, combine, nudge
 from mhbp.errors import RegistryError
 from mhbp.graphdb.read import GraphReader

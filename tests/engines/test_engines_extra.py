@@ -7,7 +7,7 @@ import dataclasses
 
 import pytest
 
-from mhbp.engines.registry import ENGINES
+from mhbp.registry import ENGINES
 from mhbp.errors import ConfigError
 from mhbp.run.record import record, resolve_config
 from projections.fingerprint import graph_drop

@@ -1,7 +1,7 @@
 """The Cypher statements of the tests and benchmarks (``tests/cypher/``: fixtures and probes).
 
-They are files with parameters only, like the production ones in ``cypher/``, and are loaded the
-same way; ``cypher/`` holds only what the application itself runs.
+They are files with parameters only, like the production ones in ``mhbp/cypher/``, and are loaded the
+same way; ``mhbp/cypher/`` holds only what the application itself runs.
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ from __future__ import annotations
 import dataclasses
 
 from mhbp.config.model import TaskSection
-from mhbp.engines.registry import ENGINES
+from mhbp.registry import ENGINES
 from mhbp.replay.run import replay
 from mhbp.run.record import record, resolve_config
 from mhbp.tasks.measure import episode_scores

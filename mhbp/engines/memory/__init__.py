@@ -4,7 +4,7 @@
 
 * ``inproc`` (default): :class:`~mhbp.engines.memory.inproc.InProcessMemory`, the in-process
   projection of the events (``projections.memory``), which needs no database;
-* ``neo4j``: :class:`~mhbp.engines.memory.neo4j.Neo4jMemory`, the named queries of ``cypher/`` on
+* ``neo4j``: :class:`~mhbp.engines.memory.neo4j.Neo4jMemory`, the named queries of ``mhbp/cypher/`` on
   the live graph, the Decision Engine's reads of a cycle in one statement.
 
 Both give the same answers in the same order, so a recording is byte-identical either way. The

@@ -52,7 +52,7 @@ class DecisionInputs:
 
 @runtime_checkable
 class EpisodeMemory(Protocol):
-    """The reads of the engines; each answers what the ``cypher/`` statement of its name does."""
+    """The reads of the engines; each answers what the ``mhbp/cypher/`` statement of its name does."""
 
     run_id: str | None
 

@@ -1,5 +1,5 @@
 """A Decision cycle's reads composed from the single queries (the in-process backend's way;
-the Neo4j backend does the same in one statement, ``cypher/decision_cycle.cypher``)."""
+the Neo4j backend does the same in one statement, ``mhbp/cypher/decision_cycle.cypher``)."""
 
 from __future__ import annotations
 

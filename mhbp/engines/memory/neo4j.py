@@ -1,4 +1,4 @@
-"""The ``neo4j`` backend: the engines read the live graph through the named queries of ``cypher/``.
+"""The ``neo4j`` backend: the engines read the live graph through the named queries of ``mhbp/cypher/``.
 
 The graph must hold every event up to the one before a read; the live projector is the only
 writer, so :meth:`Neo4jMemory.sync` asks it to catch up (``sync``, given by the caller: today
@@ -100,7 +100,7 @@ class Neo4jMemory:
     # ------------------------------------------------------------------ a cycle in one statement
 
     def decision_inputs(self, request: DecisionRequest) -> DecisionInputs:
-        """``cypher/decision_cycle``: what :func:`~mhbp.engines.memory.gather.gather` composes, in one statement."""
+        """``mhbp/cypher/decision_cycle``: what :func:`~mhbp.engines.memory.gather.gather` composes, in one statement."""
         r = request
         rows = self._query(
             "decision_cycle", current=r.current, threshold=float(r.threshold), exclude=list(r.exclude), limit=r.limit,

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from mhbp.config.experiments import load_config
-from mhbp.engines.registry import ENGINES
+from mhbp.registry import ENGINES
 from mhbp.errors import ConfigError
 from mhbp.replay.run import replay
 from mhbp.run.options import override

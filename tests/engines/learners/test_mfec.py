@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from mhbp.engines.learners.mfec import EpisodicBuffer, MfecConfig, MfecEngine
-from mhbp.engines.registry import ENGINES
+from mhbp.registry import ENGINES
 from tests.engines.learners.toy_arm import ToyRun, context
 
 

@@ -9,7 +9,7 @@ import pytest
 
 from mhbp.engines.learners.arm import RIGHT_ARM
 from mhbp.engines.learners.qtable import QTable, QTableConfig, QTableEngine
-from mhbp.engines.registry import ENGINES
+from mhbp.registry import ENGINES
 from mhbp.errors import ConfigError
 from tests.engines.learners.toy_arm import ToyRun, context
 

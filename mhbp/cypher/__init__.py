@@ -1,6 +1,6 @@
 """Named Cypher statements: every statement the project runs is a file ``<name>.cypher`` in a folder.
 
-The production statements are ``cypher/`` (:data:`QUERIES`, and :func:`load` for short); tests
+The production statements are ``mhbp/cypher/`` (:data:`QUERIES`, and :func:`load` for short); tests
 and benchmarks keep theirs in ``tests/cypher/`` and ``bench/cypher/`` and load them with their
 own :class:`Queries`. Statements take parameters (``$run``, ``$rows`` …); nothing is ever spliced
 into their text.
@@ -40,7 +40,7 @@ def _read(directory: Path, name: str) -> str:
 
 
 QUERIES = Queries(CYPHER_DIR)
-"""The production statements (``cypher/``)."""
+"""The production statements (``mhbp/cypher/``)."""
 
 
 def names() -> list[str]:
