@@ -29,7 +29,7 @@ def installed() -> Path:
     dependencies) into a venv in a temporary folder."""
     with tempfile.TemporaryDirectory(prefix="mhbp-wheel-") as tmp:
         wheels, venv = Path(tmp) / "wheels", Path(tmp) / "venv"
-        _pip(Path(sys.executable), "wheel", "--no-deps", "--no-build-isolation", "-w", str(wheels), str(ROOT))
+        _pip(Path(sys.executable), "wheel", "--no-deps", "-w", str(wheels), str(ROOT))
         (wheel,) = wheels.glob("mhbp-*.whl")
         subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300)
         _pip(venv / "bin" / "python", "install", "-c", str(ROOT / "constraints.txt"), str(wheel))
