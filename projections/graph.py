@@ -51,15 +51,20 @@ _NODE_FILES = (
 _schema_done: set[tuple[int, str]] = set()
 
 
+def schema_statements() -> list[str]:
+    """The statements of ``schema_graph.cypher`` (constraints and indexes, each ``IF NOT EXISTS``)."""
+    texts = ("\n".join(line for line in s.splitlines() if not line.lstrip().startswith("//"))
+             for s in cypher.load("schema_graph").split(";\n"))
+    return [t for t in texts if t.strip()]
+
+
 def ensure_schema(driver: neo4j.Driver, database: str) -> None:
     """Create the graph's constraints and indexes if missing (idempotent, once per driver)."""
     key = (id(driver), database)
     if key in _schema_done:
         return
-    for statement in cypher.load("schema_graph").split(";\n"):
-        text = "\n".join(line for line in statement.splitlines() if not line.lstrip().startswith("//"))
-        if text.strip():
-            guarded(lambda t=text: driver.execute_query(t, database_=database), "creating the graph schema")
+    for text in schema_statements():
+        guarded(lambda t=text: driver.execute_query(t, database_=database), "creating the graph schema")
     _schema_done.add(key)
 
 

@@ -18,13 +18,18 @@ def register(app: typer.Typer) -> None:
 
 @one_line_errors
 def project_command(
-    log: Path = typer.Argument(..., help="An .mcap log written by 'mhbp record' (complete or truncated).",
-                               show_default=False),
+    logs: list[Path] = typer.Argument(..., metavar="LOG|LOGS…|DIR",
+                                      help="An .mcap log written by 'mhbp record' (complete or truncated); with "
+                                           "--rebuild, any number of logs and folders of logs.", show_default=False),
     neo4j: bool = typer.Option(True, "--neo4j/--no-neo4j", help="Project into the Neo4j episode graph."),
     tables: Path | None = typer.Option(None, "--tables", metavar="DIR",
                                        help="Also write Parquet tables (one file per table and run) into DIR."),
     batch_size: int = typer.Option(2000, "--batch-size", min=1, help="Graph events per write transaction."),
-    progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar on stderr."),
+    progress: bool = typer.Option(True, "--progress/--no-progress", help="Show progress on stderr."),
+    rebuild: bool = typer.Option(False, "--rebuild",
+                                 help="Replace the whole graph of the local Neo4j with the graph of the logs given, "
+                                      "built with Neo4j's bulk importer (needs --yes)."),
+    yes: bool = typer.Option(False, "--yes", "-y", help="With --rebuild: yes, replace the whole graph."),
 ) -> None:
     """Replay a log into the Neo4j episode graph and/or Parquet tables.
 
@@ -32,7 +37,25 @@ def project_command(
     written. Projection resumes where a previous, interrupted one stopped; a run that is already
     fully projected is left alone. A truncated log is projected up to its last whole event.
     Many runs live side by side: nodes are keyed by (run, id).
+
+    With --rebuild, the local server's whole graph is replaced by the graph of the logs given (a
+    sweep folder, say), written by Neo4j's own bulk importer: many times faster than projecting
+    the logs one by one, with the same graph and the same fingerprint per run, and each run's
+    position at its log's end, so 'mhbp project LOG' afterwards finds nothing to do. Every log is
+    checked first (complete, untampered, one per run id); the new database is imported beside the
+    old one and swapped in with a server restart, and any failure puts the old one back. It works
+    on the server of 'mhbp db' only, not on one named by NEO4J_URI.
     """
+    if rebuild:
+        _rebuild(logs, neo4j, tables, progress, yes)
+        return
+    if len(logs) != 1:
+        raise ConfigError(f"'mhbp project' takes one log, got {len(logs)}",
+                          hint="project them one by one, or replace the whole graph with them: --rebuild --yes")
+    log = logs[0]
+    if log.is_dir():
+        raise ConfigError(f"{log} is a folder; 'mhbp project' takes one log",
+                          hint="give a log file, or rebuild the whole graph from the folder: --rebuild --yes")
     # deferred: command body; 'mhbp --help' stays fast
     from projections.project import project_log
     from projections.tables import TableProjector
@@ -92,3 +115,44 @@ def project_command(
     finally:
         if driver is not None:
             driver.close()
+
+
+def _rebuild(logs: list[Path], neo4j: bool, tables: Path | None, progress: bool, yes: bool) -> None:
+    """``--rebuild``: see :mod:`projections.bulk_rebuild`."""
+    # deferred: command body; 'mhbp --help' stays fast
+    from mhbp.graphdb.server import ServerConfig
+    from mhbp.graphdb.settings import settings_from_env
+
+    if not neo4j or tables is not None:
+        raise ConfigError("--rebuild builds the Neo4j graph only", hint="leave out --no-neo4j and --tables")
+    remote = settings_from_env()
+    if remote is not None:
+        raise ConfigError(
+            f"--rebuild replaces the database of the local server of 'mhbp db'; NEO4J_URI points at {remote.uri}, "
+            "which cannot be bulk-imported from here",
+            hint="unset NEO4J_URI to rebuild the local graph, or project each log with 'mhbp project LOG'",
+        )
+    cfg = ServerConfig.from_env()
+    if not yes:
+        raise ConfigError(
+            f"--rebuild replaces the whole graph of the local Neo4j ({cfg.data_dir}): every run in it is deleted "
+            "and the runs of the logs given take their place",
+            hint="add --yes to do it",
+        )
+    # deferred: command body; 'mhbp --help' stays fast
+    from projections.bulk_progress import rebuild_progress
+    from projections.bulk_rebuild import rebuild
+
+    shown = rebuild_progress(progress)
+    try:
+        result = rebuild(logs, cfg, shown)
+    finally:
+        shown.close()
+    s = result.seconds
+    typer.echo(f"rebuilt the graph of the local Neo4j ({cfg.data_dir}): it holds these runs only")
+    typer.echo(f"logs:   {len(result.logs)} ({result.events:,} events)")
+    typer.echo(f"runs:   {len(result.runs)}, each projected up to its log's last event")
+    typer.echo(f"graph:  {result.nodes:,} nodes, {result.relationships:,} relationships")
+    typer.echo(f"time:   {result.total_seconds:.1f} s ({result.events / max(result.total_seconds, 1e-9):,.0f} events/s): "
+               f"reading {s['read']:.1f}, files {s['write']:.1f}, importer {s['import']:.1f} "
+               f"(importing {s['import_work']:.1f}), stop {s['stop']:.1f}, start {s['start']:.1f}, finishing {s['finish']:.1f}")
