@@ -7,7 +7,8 @@ The event-sourcing "rebuild the projection from scratch", at the database's spee
 2. the server is started if it is not running, and a live recording (a run lease still running) is
    refused, since the server is about to stop under it;
 3. the node and relationship files are written (:mod:`projections.bulk_files`) and imported into a
-   staged store while the server keeps serving the old one (:func:`mhbp.graphdb.importer.run_import`);
+   staged store (:func:`mhbp.graphdb.importer.run_import`) while the server stops; a failed import
+   starts it again on the untouched database;
 4. the staged store is swapped in and the server restarted on it, and :mod:`projections.bulk_finish`
    adds what the importer cannot write; any failure puts the old database back
    (:func:`mhbp.graphdb.importer.swap_in`).
@@ -19,6 +20,7 @@ nothing to do. Everything else in the database (other runs, leases) is gone.
 
 from __future__ import annotations
 
+import contextlib
 import shutil
 import time
 from collections.abc import Sequence
@@ -79,12 +81,14 @@ class RebuildResult:
     relationships: int
     seconds: dict[str, float] = field(default_factory=dict)
     """Where the wall time went: ``read`` (logs), ``write`` (files), ``import`` (the importer's process;
-    ``import_work`` of it is the import itself, the rest its JVM's start), ``stop`` and ``start`` (the
-    server), ``finish`` (schema, run nodes, empty lists, indexes, counts)."""
+    ``import_work`` of it is the import itself, the rest its JVM's start), ``stop`` (the server's, beside
+    the import), ``start`` (the server on the new store), ``finish`` (run nodes, empty lists, schema,
+    indexes; ``finish_steps`` has each), and ``wall`` (all of it)."""
+    finish_steps: dict[str, float] = field(default_factory=dict)
 
     @property
     def total_seconds(self) -> float:
-        return sum(v for k, v in self.seconds.items() if k != "import_work")
+        return self.seconds["wall"]
 
 
 def rebuild(logs: Sequence[Path], cfg: ServerConfig | None = None, progress: Progress | None = None,
@@ -96,7 +100,7 @@ def rebuild(logs: Sequence[Path], cfg: ServerConfig | None = None, progress: Pro
     seconds: dict[str, float] = {}
     paths = log_paths(logs)
     with importer.rebuild_lock(cfg) as staging:
-        began = time.monotonic()
+        began = started = time.monotonic()
         total = sum(open_log(p).status().count for p in paths)
         progress.stage(STAGES[0], total)
         done = [0]
@@ -122,27 +126,40 @@ def rebuild(logs: Sequence[Path], cfg: ServerConfig | None = None, progress: Pro
             files = write_files(runs, files_dir, on_run=wrote)
             seconds["write"] = time.monotonic() - began
             progress.stage(STAGES[2], 1.0)
-            report = importer.run_import(cfg, staging, files.nodes, files.relationships, files.multiline,
-                                         on_progress=progress.update)
+            stopping = importer.Stopping(cfg, progress.note)  # beside the import: nothing can refuse the logs now
+            try:
+                expected = (sum(files.node_count.values()), sum(files.relationship_count.values()))
+                report = importer.run_import(cfg, staging, files.nodes, files.relationships, files.multiline, expected,
+                                             on_progress=progress.update)
+            except BaseException as exc:
+                with contextlib.suppress(BaseException):
+                    stopping.wait()
+                importer.restart_after_failure(cfg, exc, progress.note)
+                raise
             seconds["import"], seconds["import_work"] = report.seconds, report.work_seconds
+            seconds["stop"] = stopping.wait()
         finally:
             shutil.rmtree(files_dir, ignore_errors=True)
+
+        steps: dict[str, float] = {}
 
         def finish() -> None:
             progress.stage(STAGES[4], 1.0)
             settings = neo4j_server.local_settings(start=False, cfg=cfg)
             driver = open_driver(settings)
             try:
-                finish_graph(driver, settings.database, runs, files)
+                steps.update(finish_graph(driver, settings.database, runs))
             finally:
                 driver.close()
             progress.update(1.0)
 
         progress.stage(STAGES[3], 1.0)
-        seconds.update(importer.swap_in(cfg, staging, finish, note=progress.note))
+        seconds.update(importer.swap_in(cfg, staging, finish, note=progress.note, stopped=True))
+        seconds["wall"] = time.monotonic() - started
     return RebuildResult(
         runs=[r.run_id for r in runs], logs=[r.path for r in runs], events=sum(r.events for r in runs),
         nodes=sum(r.nodes for r in runs) + len(runs), relationships=sum(files.relationship_count.values()), seconds=seconds,
+        finish_steps=steps,
     )
 
 

@@ -155,4 +155,5 @@ def _rebuild(logs: list[Path], neo4j: bool, tables: Path | None, progress: bool,
     typer.echo(f"graph:  {result.nodes:,} nodes, {result.relationships:,} relationships")
     typer.echo(f"time:   {result.total_seconds:.1f} s ({result.events / max(result.total_seconds, 1e-9):,.0f} events/s): "
                f"reading {s['read']:.1f}, files {s['write']:.1f}, importer {s['import']:.1f} "
-               f"(importing {s['import_work']:.1f}), stop {s['stop']:.1f}, start {s['start']:.1f}, finishing {s['finish']:.1f}")
+               f"(importing {s['import_work']:.1f}; the server's stop beside it {s['stop']:.1f}), "
+               f"start {s['start']:.1f}, finishing {s['finish']:.1f} s")

@@ -5,10 +5,11 @@ unusable:
 
 1. :func:`run_import` runs ``neo4j-admin database import full`` (``org.neo4j.cli.AdminTool``, the
    installed jars, the same JVM as the server) with a configuration of its own whose data folder is
-   the staging folder ``<home>/rebuild/store/data``. The running server and its database are not
-   touched: an import that fails (bad input, no disk, killed) leaves them as they were, and the
-   staging folder is deleted.
-2. :func:`swap_in` stops the server, renames the database's two folders
+   the staging folder ``<home>/rebuild/store/data``. The database is not touched: an import that
+   fails (bad input, no disk, killed) leaves it as it was, and the staging folder is deleted. The
+   server stops meanwhile (:class:`Stopping`, every log has been checked by then), and after a
+   failed import it is started again on the same database (:func:`restart_after_failure`).
+2. :func:`swap_in` (the server stopped), renames the database's two folders
    (``data/databases/neo4j`` and ``data/transactions/neo4j``) into ``<home>/rebuild/backup``,
    renames the staged ones into their place (same file system: renames, no copies), starts the
    server and runs the caller's ``finish`` (schema, the nodes the importer cannot write, a count
@@ -31,6 +32,7 @@ import re
 import shutil
 import subprocess
 import tempfile
+import threading
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -48,6 +50,10 @@ DATABASE = "neo4j"
 STORE_FOLDERS = ("databases", "transactions")
 """The folders of ``data/`` that hold one database (``<folder>/neo4j``)."""
 IMPORTER_HEAP = "2g"
+C1_ONLY_BELOW = 20_000_000
+"""Below this many nodes and relationships the importer's JVM compiles with C1 only
+(``-XX:TieredStopAtLevel=1``): on the 3-hour experiment-11 log (58k nodes, 78k relationships) that
+halved its CPU time (11.5 → 5.4 s; the C2 compiler's threads cost more than they gain in a short run)."""
 _SAFE_PATH = re.compile(r"[A-Za-z0-9._/-]+")
 """Characters a file path may have on the importer's command line (it reads file lists as
 comma-separated regular expressions)."""
@@ -137,10 +143,10 @@ def _list(paths: list[Path]) -> str:
 
 
 def import_command(java: Path, classpath: str, staging: Staging, nodes: dict[str, list[Path]],
-                   relationships: dict[str, list[Path]], multiline: list[Path], cds_flags: list[str]) -> list[str]:
+                   relationships: dict[str, list[Path]], multiline: list[Path], jvm_flags: list[str]) -> list[str]:
     """The importer's command line: CSV with integer ids, strict (no bad entry tolerated)."""
     cmd = [
-        str(java), f"-Xmx{IMPORTER_HEAP}", *cds_flags, "-cp", classpath, "org.neo4j.cli.AdminTool",
+        str(java), f"-Xmx{IMPORTER_HEAP}", *jvm_flags, "-cp", classpath, "org.neo4j.cli.AdminTool",
         "database", "import", "full", DATABASE,  # the database first: Neo4j 5.26 reads a name after the options as a file
         "--input-type=csv", "--id-type=integer", "--array-delimiter=U+001F", "--bad-tolerance=0",
         "--skip-bad-relationships=false", "--skip-duplicate-nodes=false", "--ignore-empty-strings=false",
@@ -154,8 +160,11 @@ def import_command(java: Path, classpath: str, staging: Staging, nodes: dict[str
 
 
 def run_import(cfg: ServerConfig, staging: Staging, nodes: dict[str, list[Path]], relationships: dict[str, list[Path]],
-               multiline: list[Path], on_progress: Callable[[float], None] | None = None) -> ImportReport:
-    """Import the files into the staged store (see the module docstring); the live database is not touched."""
+               multiline: list[Path], expected: tuple[int, int], on_progress: Callable[[float], None] | None = None,
+               ) -> ImportReport:
+    """Import the files into the staged store (see the module docstring); the live database is not touched.
+    ``expected``: the nodes and relationships the files hold, which the importer must report having
+    imported (it also chooses the JIT, see :data:`C1_ONLY_BELOW`)."""
     java = find_java()
     install = ensure_installed(cfg.cache, lambda _m: None)
     staged_cfg = dataclasses.replace(cfg, home=staging.store_home)
@@ -163,8 +172,10 @@ def run_import(cfg: ServerConfig, staging: Staging, nodes: dict[str, list[Path]]
         folder.mkdir(parents=True, exist_ok=True)
     write_conf(staged_cfg, install)
     archive = _neo4j_cds.archive_path(install, java)  # the server's class archive: the importer loads many of its classes
-    cds = [f"-XX:SharedArchiveFile={archive}", "-Xshare:auto", "-Xlog:cds=off", "-Xlog:class+path=off"] if archive.is_file() else []
-    cmd = import_command(java, install.classpath, staging, nodes, relationships, multiline, cds)
+    flags = [f"-XX:SharedArchiveFile={archive}", "-Xshare:auto", "-Xlog:cds=off", "-Xlog:class+path=off"] if archive.is_file() else []
+    if sum(expected) < C1_ONLY_BELOW:
+        flags.append("-XX:TieredStopAtLevel=1")
+    cmd = import_command(java, install.classpath, staging, nodes, relationships, multiline, flags)
     log = staging.root / "import.log"
     began = time.monotonic()
     stage, stages, counts, work = 0, 4, {}, 0.0
@@ -199,9 +210,12 @@ def run_import(cfg: ServerConfig, staging: Staging, nodes: dict[str, list[Path]]
                           hint=f"its whole output is in {kept}")
     if not all(staging.staged(f).is_dir() for f in STORE_FOLDERS):
         raise ServerError(f"Neo4j's bulk importer ended without a store in {staging.store_home / 'data'}; the database was not changed")
+    got = (counts.get("nodes", -1), counts.get("relationships", -1))
+    if got != expected:
+        raise ServerError(f"Neo4j's bulk importer reports {got[0]} nodes and {got[1]} relationships where the files "
+                          f"hold {expected[0]} and {expected[1]}; the database was not changed")
     _report(on_progress, 1.0)
-    return ImportReport(counts.get("nodes", 0), counts.get("relationships", 0), counts.get("properties", 0),
-                        time.monotonic() - began, work)
+    return ImportReport(got[0], got[1], counts.get("properties", 0), time.monotonic() - began, work)
 
 
 def _report(on_progress: Callable[[float], None] | None, fraction: float) -> None:
@@ -209,14 +223,50 @@ def _report(on_progress: Callable[[float], None] | None, fraction: float) -> Non
         on_progress(min(1.0, max(0.0, fraction)))
 
 
+class Stopping:
+    """The server's clean stop, in a thread: a rebuild stops it beside the import (every log is checked
+    by then), so the stop's seconds are off the critical path. :meth:`wait` gives its wall seconds."""
+
+    def __init__(self, cfg: ServerConfig, note: Callable[[str], None]) -> None:
+        self.cfg, self.note = cfg, note
+        self.error: BaseException | None = None
+        self.seconds = 0.0
+        self._thread = threading.Thread(target=self._stop, name="mhbp-rebuild-stop", daemon=True)
+        self._thread.start()
+
+    def _stop(self) -> None:
+        began = time.monotonic()
+        try:
+            self.note(neo4j_server.stop_server(self.cfg))
+        except BaseException as exc:  # noqa: BLE001 - handed to the waiting thread
+            self.error = exc
+        self.seconds = time.monotonic() - began
+
+    def wait(self) -> float:
+        self._thread.join()
+        if self.error is not None:
+            raise self.error
+        return self.seconds
+
+
+def restart_after_failure(cfg: ServerConfig, error: BaseException, note: Callable[[str], None]) -> None:
+    """The import failed after the server was stopped: start it again on its untouched database."""
+    try:
+        neo4j_server.start_server(cfg, progress=note)
+    except BaseException as again:  # noqa: BLE001 - the user must hear of both
+        raise ServerError(f"{error}; and the server did not start again on it: {again}",
+                          hint="start it with 'mhbp db start'") from None
+
+
 def swap_in(cfg: ServerConfig, staging: Staging, finish: Callable[[], None],
-            note: Callable[[str], None] = lambda _m: None) -> dict[str, float]:
+            note: Callable[[str], None] = lambda _m: None, stopped: bool = False) -> dict[str, float]:
     """Put the staged store in place of the database and start the server on it (see the module docstring);
-    returns the wall seconds of ``stop``, ``start`` and ``finish``."""
+    the server is stopped first unless ``stopped``. Returns the wall seconds of ``stop``, ``start`` and ``finish``."""
     live = {f: cfg.data_dir / f / DATABASE for f in STORE_FOLDERS}
     backup = {f: staging.backup / f / DATABASE for f in STORE_FOLDERS}
     marks = [time.monotonic()]
-    note(neo4j_server.stop_server(cfg))
+    if not stopped:
+        note(neo4j_server.stop_server(cfg))
     marks.append(time.monotonic())
     kept: list[str] = []
     placed: list[str] = []
@@ -249,7 +299,8 @@ def swap_in(cfg: ServerConfig, staging: Staging, finish: Callable[[], None],
         raise ServerError(f"the rebuilt database failed ({why}); the previous database is back in place and running",
                           hint=f"see {cfg.console_log}") from None
     shutil.rmtree(staging.backup, ignore_errors=True)
-    return {"stop": marks[1] - marks[0], "start": marks[2] - marks[1], "finish": marks[3] - marks[2]}
+    times = {"start": marks[2] - marks[1], "finish": marks[3] - marks[2]}
+    return times if stopped else {"stop": marks[1] - marks[0], **times}
 
 
 def _restore(cfg: ServerConfig, live: dict[str, Path], backup: dict[str, Path], kept: list[str], placed: list[str],

@@ -137,7 +137,7 @@ def test_importer_paths_must_be_plain(tmp_path: Path) -> None:
 def test_piped_progress_is_lines(monkeypatch: pytest.MonkeyPatch) -> None:
     out = io.StringIO()
     lines = bulk_progress.Lines(out)
-    monkeypatch.setattr(_rebuild_progress, "LINE_EVERY_S", 0.0)
+    monkeypatch.setattr(bulk_progress, "LINE_EVERY_S", 0.0)
     lines.stage("reading logs", 200)
     lines.update(50)
     lines.note("Neo4j (pid 1) stopped.")

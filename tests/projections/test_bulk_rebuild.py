@@ -219,8 +219,9 @@ def test_rebuild_refuses_a_remote_server(server: ServerConfig) -> None:
     assert _pid(server) == pid and _graph(server) == before
 
 
-def test_a_failed_import_leaves_the_database_running(server: ServerConfig, monkeypatch: pytest.MonkeyPatch) -> None:
-    """The real importer fails on a node file made bad after writing; the server never stopped."""
+def test_a_failed_import_leaves_the_database_as_it_was(server: ServerConfig, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The real importer fails on a node file made bad after writing; the server, stopped meanwhile,
+    runs again on the untouched database."""
     real = bulk_rebuild.write_files
 
     def spoiled(runs, folder, on_run=None):  # noqa: ANN001, ANN202
@@ -230,11 +231,12 @@ def test_a_failed_import_leaves_the_database_running(server: ServerConfig, monke
         return files
 
     monkeypatch.setattr(bulk_rebuild, "write_files", spoiled)
-    before, pid = _graph(server), _pid(server)
-    with pytest.raises(ServerError, match="bulk importer failed .*the database was not changed"):
+    before = _graph(server)
+    with pytest.raises(ServerError, match="bulk importer failed .*Not an integer.*the database was not changed"):
         bulk_rebuild.rebuild([SHIPPED[0]], server)
-    assert _pid(server) == pid and _graph(server) == before
+    assert neo4j_server.server_status(server).running and _graph(server) == before
     assert not (server.home / "rebuild").exists()
+    assert (server.logs_dir / "rebuild-import.log").is_file()
 
 
 def test_a_rebuilt_database_that_fails_is_swapped_back(server: ServerConfig, monkeypatch: pytest.MonkeyPatch) -> None:
