@@ -41,7 +41,7 @@ from projections.bulk_files import write_files
 from projections.bulk_finish import finish_graph
 from projections.guard import guarded
 
-STAGES = ("reading logs", "writing files", "importing", "restarting Neo4j", "finishing")
+STAGES = ("reading logs", "writing files", "importing", "starting Neo4j", "finishing")
 """What a rebuild reports progress on, in order."""
 
 

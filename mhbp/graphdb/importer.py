@@ -148,6 +148,7 @@ def import_command(java: Path, classpath: str, staging: Staging, nodes: dict[str
     cmd = [
         str(java), f"-Xmx{IMPORTER_HEAP}", *jvm_flags, "-cp", classpath, "org.neo4j.cli.AdminTool",
         "database", "import", "full", DATABASE,  # the database first: Neo4j 5.26 reads a name after the options as a file
+        "--verbose",  # only then does a failure name its cause (into the log file, not the terminal)
         "--input-type=csv", "--id-type=integer", "--array-delimiter=U+001F", "--bad-tolerance=0",
         "--skip-bad-relationships=false", "--skip-duplicate-nodes=false", "--ignore-empty-strings=false",
         "--trim-strings=false", "--normalize-types=true", f"--report-file={staging.root / 'import.report'}",
@@ -205,7 +206,7 @@ def run_import(cfg: ServerConfig, staging: Staging, nodes: dict[str, list[Path]]
         kept = cfg.logs_dir / "rebuild-import.log"  # the staging folder goes; the importer's output stays
         cfg.logs_dir.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(log, kept)
-        reason = last_error(kept) or "no error line in its output"
+        reason = _failure(kept)
         raise ServerError(f"Neo4j's bulk importer failed (exit {code}): {reason}; the database was not changed",
                           hint=f"its whole output is in {kept}")
     if not all(staging.staged(f).is_dir() for f in STORE_FOLDERS):
@@ -216,6 +217,16 @@ def run_import(cfg: ServerConfig, staging: Staging, nodes: dict[str, list[Path]]
                           f"hold {expected[0]} and {expected[1]}; the database was not changed")
     _report(on_progress, 1.0)
     return ImportReport(got[0], got[1], counts.get("properties", 0), time.monotonic() - began, work)
+
+
+_SOURCE = re.compile(r"data source: .*?source:([^,\]]+)")
+
+
+def _failure(log: Path) -> str:
+    """The root cause of a failed import, and the input file it was reading if it says."""
+    reason = last_error(log) or "no error line in its output"
+    sources = _SOURCE.findall(log.read_text(encoding="utf-8", errors="replace"))
+    return f"{reason} (in {sources[-1].strip()})" if sources else reason
 
 
 def _report(on_progress: Callable[[float], None] | None, fraction: float) -> None:

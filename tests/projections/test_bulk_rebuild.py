@@ -25,6 +25,7 @@ from mhbp.errors import ServerError
 from mhbp.graphdb import server as neo4j_server
 from mhbp.graphdb.connect import open_driver
 from mhbp.graphdb.server import ServerConfig
+from mhbp.run.lease import RunLease
 from projections import bulk_rebuild
 from projections.fingerprint import graph_fingerprint
 from projections.graph import GraphProjector
@@ -217,6 +218,18 @@ def test_rebuild_refuses_a_remote_server(server: ServerConfig) -> None:
     line = done.one_error_line()
     assert "NEO4J_URI" in line and "bolt://127.0.0.1:1" in line and "cannot be bulk-imported" in line
     assert _pid(server) == pid and _graph(server) == before
+
+
+def test_rebuild_refuses_while_a_recording_holds_a_lease(server: ServerConfig) -> None:
+    """A live recording's lease (mhbp.run.lease, as 'mhbp record' takes it): the server must not stop under it."""
+    settings = neo4j_server.local_settings(start=False, cfg=server)
+    driver = open_driver(settings)
+    try:
+        with RunLease(driver, settings.database, "recording-now"):
+            line = _refused(server, SHIPPED[0], "--yes")
+    finally:
+        driver.close()
+    assert "run 'recording-now' is being recorded into the local Neo4j right now" in line and "wait" in line
 
 
 def test_a_failed_import_leaves_the_database_as_it_was(server: ServerConfig, monkeypatch: pytest.MonkeyPatch) -> None:
