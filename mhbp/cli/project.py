@@ -54,7 +54,7 @@ def project_command(
                           hint="project them one by one, or replace the whole graph with them: --rebuild --yes")
     log = logs[0]
     if log.is_dir():
-        raise ConfigError(f"{log} is a folder; 'mhbp project' takes one log",
+        raise ConfigError(f"{log}: not a regular file but a folder; 'mhbp project' takes one log",
                           hint="give a log file, or rebuild the whole graph from the folder: --rebuild --yes")
     # deferred: command body; 'mhbp --help' stays fast
     from projections.project import project_log
