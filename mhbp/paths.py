@@ -11,6 +11,7 @@ runs from, None for an installed wheel.
 from __future__ import annotations
 
 import os
+import stat
 from importlib.resources import files
 from pathlib import Path
 
@@ -62,3 +63,17 @@ def data_home() -> Path:
     """``$XDG_DATA_HOME/mhbp``, else ``~/.local/share/mhbp`` (the local server's home and data)."""
     base = os.environ.get("XDG_DATA_HOME") or str(Path.home() / ".local" / "share")
     return Path(base) / "mhbp"
+
+
+def file_kind(path: Path) -> str | None:
+    """What is at ``path`` in words ("a directory", "a FIFO", "a character device" …), following
+    symlinks; ``"a regular file"`` for a file, None when nothing is there (or it cannot be looked at)."""
+    try:
+        mode = Path(path).stat().st_mode
+    except OSError:
+        return None
+    for test, words in ((stat.S_ISREG, "a regular file"), (stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
+                        (stat.S_ISSOCK, "a socket"), (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device")):
+        if test(mode):
+            return words
+    return "not a regular file"

@@ -25,7 +25,7 @@ import mujoco
 import numpy as np
 
 from mhbp.errors import BodyError, did_you_mean
-from mhbp.paths import BODIES_DIR
+from mhbp.paths import BODIES_DIR, file_kind
 
 DEFAULT_KEYFRAME = "default"
 CAMERA_GRID = (3, 3)
@@ -109,6 +109,9 @@ def resolve_path(name_or_path: str) -> tuple[str, Path]:
             if path.is_file():
                 return name_or_path, path
     path = Path(name_or_path).expanduser()
+    kind = file_kind(path)
+    if kind is not None and kind != "a regular file":
+        raise BodyError(f"body '{name_or_path}' is {kind}, not an MJCF file", hint="give 'atlas' or the path of an MJCF .xml file")
     if not path.is_file():
         tried = ", ".join(str(p) for p in [*candidates, path])
         raise BodyError(

@@ -23,10 +23,14 @@ def register(app: typer.Typer) -> None:
     app.add_typer(tutor_app, name="tutor")
 
 
-@tutor_app.command("reward")
+# a negative VALUE ("-10") is the argument, not an unknown short option
+_NUMBERS = {"ignore_unknown_options": True}
+
+
+@tutor_app.command("reward", context_settings=_NUMBERS)
 @one_line_errors
 def tutor_reward(
-    value: str = typer.Argument(..., metavar="VALUE", help="The reward, e.g. +10 or 1.5; for a penalty use 'mhbp tutor penalty 10' (or '-- -10')."),
+    value: str = typer.Argument(..., metavar="VALUE", help="The reward, e.g. +10, 1.5 or -10 (a penalty; 'mhbp tutor penalty 10' says the same)."),
     note: str = typer.Option("", "--note", help="A short note stored with the Reward node (at most 200 characters)."),
     run: str = typer.Option(None, "--run", metavar="RUN_ID", help="The recording to tutor, when several listen (by run id; default: the only one)."),
 ) -> None:
@@ -35,7 +39,7 @@ def tutor_reward(
     _send(_number(value), note, run)
 
 
-@tutor_app.command("penalty")
+@tutor_app.command("penalty", context_settings=_NUMBERS)
 @one_line_errors
 def tutor_penalty(
     value: str = typer.Argument(..., metavar="VALUE", help="Size of the penalty, e.g. 10 (sent as -10)."),
@@ -60,5 +64,5 @@ def _send(value: float, note: str, run: str | None) -> None:
     # deferred: command body; 'mhbp --help' stays fast
     from mhbp.run.tutor_client import send_reward
 
-    answer = send_reward(value, note, run=run)
+    answer = send_reward(value, note, run=run, warn=lambda text: typer.echo(text, err=True))
     typer.echo(f"sent {value:+g} to run {answer.get('run_id')}")

@@ -111,9 +111,9 @@ def check_fields(where: str, label: str, cls: type, table: Any) -> dict[str, Any
             )
         try:
             out[key] = coerce(types[key], value)
-        except TypeError:
+        except TypeError as exc:
             raise ConfigError(
-                f"{where}: [{label}] {key} must be {describe(types[key])}, got {value!r} ({type_name(value)})"
+                f"{where}: [{label}] {key} must be {exc}, got {value!r} ({type_name(value)})"
             ) from None
         allowed = ranges.get(key)
         if allowed is not None and out[key] not in allowed:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Callable
 from pathlib import Path
 
 from mhbp.errors import TutorError
@@ -64,12 +65,18 @@ def _alive(pid: object) -> bool:
     return True
 
 
-def find_announce(run: str | None = None) -> Path:
-    """The announce file of the one live recording (of run ``run`` when given)."""
+def find_announce(run: str | None = None, warn: Callable[[str], None] | None = None) -> Path:
+    """The announce file of the one live recording (of run ``run`` when given); an unreadable file
+    (another recording's, damaged) is skipped and named through ``warn``."""
     folder = tutor_dir()
     found: list[tuple[Path, dict]] = []
     for path in sorted(folder.glob("*.json")) if folder.is_dir() else []:
-        info = read_announce(path)
+        try:
+            info = read_announce(path)
+        except TutorError as exc:  # another recording's file, damaged: it must not block this one
+            if warn is not None:
+                warn(f"warning: skipped {exc.message}")
+            continue
         if _alive(info.get("pid")) and (run is None or info.get("run_id") == run):
             found.append((path, info))
     if not found:

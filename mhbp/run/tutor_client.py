@@ -11,6 +11,7 @@ import json
 import secrets
 import socket
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from mhbp.errors import TutorError
@@ -21,10 +22,11 @@ ATTEMPTS = 3
 """Sends of one message before the client gives up."""
 
 
-def send_reward(value: float, note: str = "", *, announce: Path | None = None, run: str | None = None, timeout: float = 5.0) -> dict:
+def send_reward(value: float, note: str = "", *, announce: Path | None = None, run: str | None = None, timeout: float = 5.0,
+                warn: Callable[[str], None] | None = None) -> dict:
     """Send one reward to the running recording (``announce`` file, else the one of run ``run``, else
     the only one listening); returns its reply. Raises :class:`TutorError`."""
-    path = announce if announce is not None else find_announce(run)
+    path = announce if announce is not None else find_announce(run, warn=warn)
     info = read_announce(path)
     port, token = int(info["port"]), str(info["token"])
     message = build_message(token, value, note, secrets.token_hex(16))

@@ -34,8 +34,9 @@ class LiveView:
         # deferred: the foxglove SDK only for a live view
         import foxglove
 
-        if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
-            raise ViewError(f"--foxglove-port {port!r} is not a TCP port", hint="use 1024-65535, or 0 for any free port")
+        if isinstance(port, bool) or not isinstance(port, int) or not (port == 0 or 1024 <= port <= 65535):
+            what = "a privileged port (below 1024)" if isinstance(port, int) and 0 < port < 1024 else "not a TCP port"
+            raise ViewError(f"--foxglove-port {port!r} is {what}", hint="use 1024-65535, or 0 for any free port")
         self.context = foxglove.Context()
         try:
             self.server = foxglove.start_server(name=name, host=HOST, port=port, context=self.context)
