@@ -92,7 +92,10 @@ def coerce(tp: Any, value: Any) -> Any:
     elif typing.get_origin(tp) is tuple:
         if isinstance(value, (list, tuple)):
             inner = typing.get_args(tp)[0]
-            return tuple(coerce(inner, v) for v in value)
+            try:
+                return tuple(coerce(inner, v) for v in value)
+            except TypeError:
+                raise TypeError(describe(tp)) from None  # the array's type, not its element's
     raise TypeError(describe(tp))
 
 
