@@ -67,18 +67,21 @@ def _alive(pid: object) -> bool:
 
 def find_announce(run: str | None = None, warn: Callable[[str], None] | None = None) -> Path:
     """The announce file of the one live recording (of run ``run`` when given); an unreadable file
-    (another recording's, damaged) is skipped and named through ``warn``."""
+    (another recording's, damaged) is skipped and named through ``warn``; when only unreadable files
+    are there, the first one's error is raised."""
     folder = tutor_dir()
     found: list[tuple[Path, dict]] = []
+    damaged: list[TutorError] = []
     for path in sorted(folder.glob("*.json")) if folder.is_dir() else []:
         try:
             info = read_announce(path)
         except TutorError as exc:  # another recording's file, damaged: it must not block this one
-            if warn is not None:
-                warn(f"warning: skipped {exc.message}")
+            damaged.append(exc)
             continue
         if _alive(info.get("pid")) and (run is None or info.get("run_id") == run):
             found.append((path, info))
+    if not found and damaged:
+        raise damaged[0]  # the only files there are unreadable: that is the problem to name
     if not found:
         which = f"for run {run!r} " if run is not None else ""
         raise TutorError(
@@ -88,4 +91,6 @@ def find_announce(run: str | None = None, warn: Callable[[str], None] | None = N
     if len(found) > 1:
         runs = ", ".join(str(info.get("run_id")) for _, info in found)
         raise TutorError(f"{len(found)} recordings are listening for a tutor (runs {runs})", hint="choose one with --run RUN_ID")
+    for exc in damaged if warn is not None else ():
+        warn(f"warning: skipped {exc.message}")
     return found[0][0]
