@@ -6,8 +6,10 @@
 Prints the wall time of each way, ``speedup_2_workers`` (1 worker / 2 workers), the Ray overhead
 (1 worker against the same tasks run one after another in this process, with and without Ray's
 start-up), Ray's start-up itself, the mean task wall time, whether all three gave the same bytes,
-and the load average before and after (the machine is shared). The tasks write their live graph
-into the Neo4j that ``mhbp record`` uses; it is dropped at the end.
+and the load average before and after (the machine is shared). By default the tasks write no graph
+(``--graph none``, as ``mhbp sweep --graph none``): no Neo4j is needed and the figures are the
+sweep's own; with ``--graph live`` they write their live graph into the Neo4j that ``mhbp record``
+uses, dropped at the end.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ def main() -> None:
     parser.add_argument("--experiment", default="experiment-11")
     parser.add_argument("--tasks", type=int, default=8, help="tasks = seeds 0 … N-1")
     parser.add_argument("--sim-seconds", type=float, default=240.0)
+    parser.add_argument("--graph", default="none", choices=("live", "after", "none"), help="each task's --graph (default none: no Neo4j)")
     parser.add_argument("--json", action="store_true", help="end with one JSON object on the last line")
     args = parser.parse_args()
 
@@ -42,7 +45,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="mhbp-bench-sweep-") as tmp:
         say(f"{len(plan.tasks)} tasks of {plan.base.experiment}, {args.sim_seconds:g} s simulated each; load {load_before}")
         start = time.perf_counter()
-        outcomes = run_in_process(specs_for(plan, range(len(plan.tasks))))
+        outcomes = run_in_process(specs_for(plan, range(len(plan.tasks)), args.graph))
         in_process = time.perf_counter() - start
         failed = [o for o in outcomes if o.status != "done"]
         if failed:
@@ -54,17 +57,19 @@ def main() -> None:
         for workers in (1, 2):
             out = Path(tmp) / f"w{workers}"
             start = time.perf_counter()
-            result = run_sweep(plan, out, workers=workers, progress=False, echo=say)
+            result = run_sweep(plan, out, workers=workers, progress=False, echo=say, graph=args.graph)
             walls[workers] = time.perf_counter() - start
             starts[workers] = result.ray.start_seconds if result.ray else 0.0
             identical &= all(mf.log_path(out, r).read_bytes() == data for r, data in reference.items())
             say(f"ray, {workers} worker(s): {walls[workers]:.1f} s (start-up {starts[workers]:.1f} s)")
     load_after = os.getloadavg()
-    _drop_graphs([t.run_id for t in plan.tasks])
+    if args.graph != "none":
+        _drop_graphs([t.run_id for t in plan.tasks])
     figures = {
         "experiment": plan.base.experiment,
         "tasks": len(plan.tasks),
         "sim_seconds_per_task": args.sim_seconds,
+        "graph": args.graph,
         "task_wall_seconds_mean": round(sum(task_wall) / len(task_wall), 2),
         "in_process_seconds": round(in_process, 2),
         "ray_1_worker_seconds": round(walls[1], 2),

@@ -98,9 +98,6 @@ class LiveGraph:
         self.wait_seconds += time.perf_counter() - start
         self.raise_failure()
 
-    flush = sync
-    """The recorder's name for "an engine is about to read the graph" (the ``LiveProjector`` protocol)."""
-
     def close(self) -> None:
         """Apply what the log holds, stop the thread and raise a failure if there was one. Idempotent."""
         if self._closed:

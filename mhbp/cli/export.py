@@ -32,17 +32,19 @@ def foxglove_command(
     t_from: float = typer.Option(None, "--from", help="Start at this simulated second (default 0)."),
     t_to: float = typer.Option(None, "--to", help="End at this simulated second (default: the end of the run)."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bars; print only the result."),
+    force: bool = typer.Option(False, "--force", help="Replace an existing file at -o (only once the new export is complete)."),
 ) -> None:
     """Export a recorded run for Foxglove: the body's frame transforms (foxglove.FrameTransforms, every
     body, --fps per simulated second) and its geoms as scene primitives (foxglove.SceneUpdate), with the
     run's rewards, decisions and tutor input as plottable JSON topics and a foxglove.Log line per event.
     Open the file in Foxglove and import the layout mhbp/view/foxglove-layout.json that ships with the package (3D view, reward and
-    decision plots, decision log).
+    decision plots, decision log). An existing file at -o is kept unless --force; no Neo4j is needed.
 
     Example: mhbp export foxglove experiment-09 -o exp9.mcap
     """
     # deferred: command body; 'mhbp --help' stays fast
     from mhbp.errors import ViewError
+    from mhbp.outputs import claim_output, hidden_partial
     from mhbp.replay.run import resolve_log
     from mhbp.view.foxglove import MIN_FPS, export_foxglove
     from mhbp.view.frames import resimulate
@@ -52,10 +54,12 @@ def foxglove_command(
     path = resolve_log(target)
     out = output if output is not None else Path.cwd() / f"{path.stem}.foxglove.mcap"
     bars = FrameBars(quiet)
-    with bars, interrupted_note(out):
+    # the output is this export's from here to the end (mhbp.outputs): a second one into it is refused
+    with claim_output(out, force=force, partial_of=hidden_partial, stale="replace", error=ViewError,
+                      example="view.mcap") as claim, bars, interrupted_note(out):
         resim = resimulate(path, fps=fps, t_from=t_from, t_to=t_to, on_start=bars.start_resim, on_frame=bars.resim_frame)
         bars.start_render(resim.frames)
-        result = export_foxglove(resim, out, on_frame=bars.render_frame)
+        result = export_foxglove(resim, claim.path, on_frame=bars.render_frame)
     for note in resim.notes:
         typer.echo(f"note: {note}")
     per_minute = result.bytes / max(result.sim_seconds, 1e-9) * 60

@@ -12,7 +12,8 @@ graph_app = typer.Typer(
     help=(
         "Look at one run's episode graph in Neo4j (the one 'mhbp project' builds): its fingerprint, "
         "its node and relationship counts, or delete it. Neo4j is the server named by NEO4J_URI / "
-        "NEO4J_USERNAME / NEO4J_PASSWORD, else the local one of 'mhbp db'."
+        "NEO4J_USERNAME / NEO4J_PASSWORD, else the local one of 'mhbp db', which must be running: these "
+        "commands never start it (start it with 'mhbp db start' and stop it with 'mhbp db stop')."
     ),
     no_args_is_help=True,
 )
@@ -22,11 +23,14 @@ _RUN = typer.Argument(..., help="The run id (as shown by 'mhbp log info LOG' or 
 
 
 def open_graph():  # noqa: ANN202 - (neo4j.Driver, database), imported lazily
-    """A driver to the configured Neo4j and its database name (the caller closes the driver)."""
+    """A driver to the configured Neo4j and its database name (the caller closes the driver).
+
+    A stopped local server is said to be stopped (one line, how to start it), never started
+    behind the user's back and left running: looking at a graph is not a reason to start a JVM."""
     # deferred: command body; 'mhbp --help' stays fast
     from mhbp.graphdb.connect import open_driver, resolve_settings
 
-    settings = resolve_settings()
+    settings = resolve_settings(start_local=False)
     return open_driver(settings), settings.database
 
 
@@ -93,13 +97,22 @@ def stats(run: str = _RUN) -> None:
 @graph_app.command("drop")
 @one_line_errors
 def drop(run: str = _RUN) -> None:
-    """Delete one run's nodes and relationships (in bounded transactions); other runs are untouched."""
+    """Delete one run's nodes and relationships (in bounded transactions); other runs are untouched.
+
+    Refused while a recording writes that run's graph (it holds the run's lease): the drop takes
+    the lease itself for as long as it deletes."""
     # deferred: command body; 'mhbp --help' stays fast
+    from mhbp.run.lease import RunLease
     from projections.fingerprint import graph_drop
 
     driver, database = open_graph()
     try:
-        n = graph_drop(driver, database, run)
+        lease = RunLease(driver, database, run, hint="wait for that recording to end (or stop it), then drop its graph")
+        lease.acquire()
+        try:
+            n = graph_drop(driver, database, run)
+        finally:
+            lease.release()
         typer.echo(f"deleted {n} nodes of run {run}" if n else f"run {run!r} was not in the graph: nothing deleted")
     finally:
         driver.close()

@@ -22,14 +22,22 @@ def record_command(
         ..., metavar="CONFIG|EXPERIMENT",
         help="An experiment name (baseline, experiment-01 … experiment-11; see 'mhbp experiments') or the path of a TOML config.",
     ),
-    seed: int = typer.Option(0, "--seed", help="Seed of the run's random streams; the same seed gives a byte-identical log."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the run's random streams (0 to 2**63 - 1); the same seed gives a byte-identical log."),
     sim_seconds: float = typer.Option(None, "--sim-seconds", help="Simulated seconds to run (default: the config's run.sim_seconds)."),
     tutor: str = typer.Option(
         None, "--tutor",
         help="Who gives rewards: 'scripted' (seeded, rewards the config's tutor.task), 'human' (you, with 'mhbp tutor reward') or 'none'. Default: the config's tutor.kind.",
     ),
     body: str = typer.Option(None, "--body", help="The body: 'atlas' (shipped) or the path of another MJCF .xml file."),
-    output: Path = typer.Option(None, "-o", "--output", help="Log file to write (default: ./<run id>.mcap). Written as LOG.partial and renamed when the run ends."),
+    output: Path = typer.Option(
+        None, "-o", "--output",
+        help="Log file to write (default: ./<run id>.mcap), in an existing folder. Written as LOG.partial (locked: a second "
+             "recording into the same file is refused) and renamed when the run ends. An existing log is kept unless --force.",
+    ),
+    force: bool = typer.Option(
+        False, "--force",
+        help="Replace an existing log at -o (once the new one is complete), or record over the LOG.partial a killed recording left.",
+    ),
     realtime: bool = typer.Option(False, "--realtime", help="Pace the simulation to the wall clock, so a person can follow (and tutor) it."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar; print only the summary."),
     sets: list[str] = typer.Option(
@@ -38,7 +46,7 @@ def record_command(
     ),
     run_id: str = typer.Option(
         None, "--run-id",
-        help="Name of the run in the log and the graph (default: <experiment>-s<seed>-<hash of the config>). A graph already stored under it is replaced.",
+        help="Name of the run in the log and the graph (default: <experiment>-s<seed>-<hash of the config>). A graph already stored under it is replaced (with --graph live or after).",
     ),
     foxglove: bool = typer.Option(
         False, "--foxglove",
@@ -53,11 +61,13 @@ def record_command(
     graph: str = typer.Option(
         "live", "--graph", metavar="live|after|none",
         help="When the Neo4j graph is built: 'live' (during the run, behind the log, in a background thread), "
-             "'after' (from the finished log, once the run ends) or 'none' (later, with 'mhbp project LOG').",
+             "'after' (from the finished log, once the run ends) or 'none' (later, with 'mhbp project LOG'; "
+             "no Neo4j is needed, and a graph already stored under the run id is left as it is).",
     ),
 ) -> None:
     """Run an experiment: the agent babbles, brainstorms, decides and is rewarded while every event
-    goes to an MCAP log and (see --graph) into the Neo4j graph. Ctrl-C ends the run cleanly (the log is complete)."""
+    goes to an MCAP log and (see --graph) into the Neo4j graph. Ctrl-C ends the run cleanly (the log is complete).
+    With --graph none and the in-process memory (the default) no Neo4j server is needed."""
     # deferred: command body; 'mhbp --help' stays fast
     from mhbp.paths import FOXGLOVE_LAYOUT
     from mhbp.run.record import record, resolve_config
@@ -76,7 +86,7 @@ def record_command(
             typer.echo(f"foxglove: live view on {live.url} (Foxglove: Open connection → Foxglove WebSocket; layout {FOXGLOVE_LAYOUT})")
         with progress if progress is not None else _Null():
             result = record(config, seed, out=output, realtime=realtime, on_step=on_step, on_start=on_start, run_id=run_id,
-                            observers=[live] if live is not None else (), graph=graph)
+                            observers=[live] if live is not None else (), graph=graph, force=force)
             if on_step is not None:
                 on_step(result.stats, final=True)
     finally:

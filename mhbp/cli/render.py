@@ -35,16 +35,19 @@ def render_command(
     gif: bool = typer.Option(False, "--gif", help="Write a small animated GIF preview instead of an MP4."),
     no_overlay: bool = typer.Option(False, "--no-overlay", help="Leave out the text overlay (time, engine, macro-action, reward, decision)."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bars; print only the result."),
+    force: bool = typer.Option(False, "--force", help="Replace an existing file at -o (only once the new video is complete)."),
 ) -> None:
     """Render a video of a recorded run: the run is re-simulated from its log (every event checked
     against it, as 'mhbp replay' does), each frame rendered offscreen by MuJoCo (OSMesa or EGL) with
     an overlay of the simulated time, the engine acting, its macro-action, the last reward and the
     Decision Engine's last outcome, and encoded as H.264 MP4. Nothing is left under the output name
-    if it fails or is interrupted.
+    if it fails or is interrupted; an existing file there is kept unless --force, and no Neo4j is needed.
 
     Example: mhbp render experiment-09 -o exp9.mp4 --from 5 --to 15
     """
     # deferred: command body; 'mhbp --help' stays fast
+    from mhbp.errors import ViewError
+    from mhbp.outputs import claim_output, hidden_partial
     from mhbp.replay.run import resolve_log
     from mhbp.view.frames import resimulate
     from mhbp.view.video import parse_size, render_video
@@ -55,11 +58,13 @@ def render_command(
     fps = fps if fps is not None else (GIF_FPS if gif else 30.0)
     out = output if output is not None else Path.cwd() / f"{path.stem}.{'gif' if gif else 'mp4'}"
     bars = FrameBars(quiet)
-    with bars, interrupted_note(out):
+    # the output is this render's from here to the end (mhbp.outputs): a second one into it is refused
+    with claim_output(out, force=force, partial_of=hidden_partial, stale="replace", error=ViewError,
+                      example="run.mp4") as claim, bars, interrupted_note(out):
         resim = resimulate(path, fps=fps, speed=speed, t_from=t_from, t_to=t_to,
                            on_start=bars.start_resim, on_frame=bars.resim_frame)
         bars.start_render(resim.frames)
-        result = render_video(resim, out, size=(width, height), camera=camera, gif=gif,
+        result = render_video(resim, claim.path, size=(width, height), camera=camera, gif=gif,
                               overlay=not no_overlay, on_frame=bars.render_frame)
     for note in resim.notes:
         typer.echo(f"note: {note}")

@@ -24,7 +24,7 @@ def replay_command(
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar and no Decision Engine log; print only the summary and the verdict."),
     memory: str = typer.Option(
         None, "--memory",
-        help="Where the replayed engines read their memory: 'inproc' (in-process, the default) or 'neo4j' (the scratch graph). Both must give the log's events.",
+        help="Where the replayed engines read their memory: 'inproc' (in-process, the default: no Neo4j is needed) or 'neo4j' (a scratch graph the replay writes and reads back). Both must give the log's events.",
     ),
 ) -> None:
     """Re-run a recorded run from its log alone (config, seed, body, recorded tutor input) and
@@ -40,9 +40,9 @@ def replay_command(
     progress, on_step = (None, None) if quiet else _progress(path)
     if progress is not None:
         with progress:
-            result = replay(path, on_step=on_step, backend=memory)
+            result = replay(path, on_step=on_step, memory=memory)
     else:
-        result = replay(path, backend=memory)
+        result = replay(path, memory=memory)
     if not quiet:
         for text in decision_lines(result.events):
             typer.echo(text)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import typer
@@ -25,10 +24,20 @@ def sweep_command(
     sim_seconds: float = typer.Option(None, "--sim-seconds", help="Simulated seconds per run (default: the config's run.sim_seconds)."),
     tutor: str = typer.Option(None, "--tutor", help="'scripted' or 'none' (a sweep cannot have a human tutor). Default: the config's tutor.kind."),
     body: str = typer.Option(None, "--body", help="The body: 'atlas' (shipped) or the path of another MJCF .xml file."),
-    output: Path = typer.Option(..., "-o", "--output", help="Folder for the logs (<run id>.mcap) and sweep.json."),
+    output: Path = typer.Option(
+        ..., "-o", "--output",
+        help="Folder for the logs (<run id>.mcap) and sweep.json; created if missing (its parent folder must exist), "
+             "and locked while the sweep runs (a second sweep into it at once is refused).",
+    ),
     workers: int = typer.Option(
         None, "--workers", show_default=False,
-        help="CPUs of the local Ray instance, i.e. tasks that run at once (default: this machine's CPU count; ignored with --address).",
+        help="CPUs of the local Ray instance, i.e. tasks that run at once (default and most: this machine's CPU count; "
+             "ignored with --address).",
+    ),
+    graph: str = typer.Option(
+        "live", "--graph", metavar="live|after|none",
+        help="Each task's 'mhbp record --graph': 'live' or 'after' write its Neo4j graph (every worker then needs the "
+             "server), 'none' writes none, so no worker needs Neo4j at all. The logs are the same whichever.",
     ),
     address: str = typer.Option(
         None, "--address", envvar="RAY_ADDRESS",
@@ -44,15 +53,18 @@ def sweep_command(
     reported and the others go on; Ctrl-C stops cleanly and --resume finishes the sweep.
     Aggregate the results with 'mhbp report DIR'."""
     # deferred: command body; 'mhbp --help' stays fast
-    from mhbp.sweep.run import run_sweep
+    from mhbp.run.options import check_graph_mode
+    from mhbp.sweep.run import local_cpus, run_sweep
     from mhbp.sweep.tasks import parse_seeds, plan_sweep
 
     plan = plan_sweep(target, parse_seeds(seeds), list(sets or ()), sim_seconds=sim_seconds, tutor=tutor, body=body)
+    for task in plan.tasks:
+        check_graph_mode(task.config, graph)
     typer.echo(f"sweep {plan.base.experiment}: {len(plan.tasks)} task(s) = {len({t.seed for t in plan.tasks})} seed(s)"
                f" × {len(plan.tasks) // max(1, len({t.seed for t in plan.tasks}))} setting(s), {plan.base.run.sim_seconds:g} s simulated each")
     if workers is None:
-        workers = os.cpu_count() or 1
-    run_sweep(plan, output, workers=workers, address=address, resume=resume, progress=not quiet, echo=typer.echo)
+        workers = local_cpus()
+    run_sweep(plan, output, workers=workers, address=address, resume=resume, progress=not quiet, echo=typer.echo, graph=graph)
     if project:
         # deferred: command body; 'mhbp --help' stays fast
         from mhbp.sweep.project import project_sweep

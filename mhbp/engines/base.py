@@ -19,7 +19,6 @@ from mhbp.engines.memory.neo4j import Neo4jMemory
 from mhbp.registry import ENGINES
 from mhbp.graphdb.read import GraphReader
 from mhbp.ids import IdCounter
-from mhbp.seeding import named_stream
 from recorders.events import Event
 
 if TYPE_CHECKING:
@@ -66,11 +65,6 @@ class TimedEngine(Protocol):
     def tick(self, now_ns: int) -> list[Event]:
         """Events to log now; a ``MacroActionCreated`` among them is queued for the controller."""
         ...
-
-
-def engine_rng(seed: int, name: str) -> np.random.Generator:
-    """The own stream of engine ``name`` in run ``seed`` (a SeedSequence child keyed by CRC-32 of the name)."""
-    return named_stream(seed, name)
 
 
 def create_engine(name: str, ctx: EngineContext) -> Engine:

@@ -9,10 +9,13 @@ seed and compared, event by event, with what the log holds.
 Before anything runs, the body on disk must hash to the header's ``body_sha256`` and the package
 versions must equal the recorded ones; otherwise the replay is refused with one message.
 
-The replay projects into a scratch namespace of the graph (run key ``replay-<run id>-p<pid>``), dropped
-before and after, so the graph of the recorded run is never touched, while the events it produces
-keep the recorded run id and must equal the log's exactly. A divergence stops the replay at the
-event where it happens. A truncated log (a killed recorder) is replayed up to its last event.
+The graph is a sink a replay asks for (:mod:`mhbp.run.graph_sink`). By default (the in-process
+episode memory) a replay writes no graph and opens no driver: no Neo4j server needs to exist. With
+``memory="neo4j"`` (``--memory neo4j``) the engines read a graph, so the replay projects into a
+scratch namespace of it (run key ``replay-<run id>-p<pid>``), dropped before and after, so the
+graph of the recorded run is never touched, while the events it produces keep the recorded run id
+and must equal the log's exactly. A divergence stops the replay at the event where it happens. A
+truncated log (a killed recorder) is replayed up to its last event.
 """
 
 from __future__ import annotations
@@ -37,7 +40,8 @@ from mhbp.replay.sink import CheckingSink, Diverged, check
 from mhbp.run.header import derived_run_id, make_header
 from mhbp.run.inputs import LogInputSource
 from mhbp.run.options import override
-from mhbp.run.session import MemoryFactory, Session, graph_memory
+from mhbp.run.graph_sink import GraphSinkFactory, graph_sink as scratch_graph_sink, no_graph_sink
+from mhbp.run.session import Session
 from recorders.events import Event, RunEnded, RunStarted
 from recorders.reader import LogStatus, open_log
 from recorders.versions import version_mismatches
@@ -130,22 +134,24 @@ def replay(
     on_step: Callable[[Any], None] | None = None,
     keep_scratch: bool = False,
     observers: Iterable[object] = (),
-    memory: MemoryFactory = graph_memory,
-    backend: str | None = None,
+    graph_sink: GraphSinkFactory | None = None,
+    memory: str | None = None,
 ) -> ReplayResult:
     """Replay the log at ``path``; see the module docstring. Raises :class:`ReplayMismatchError`
     (before replaying) on a version or body mismatch; a divergence is in the result.
-    ``keep_scratch`` leaves the scratch graph (run key :func:`scratch_run_id`) for the caller to inspect and drop;
-    ``observers`` watch the re-run (see :mod:`mhbp.run.session`; they see the logged header);
-    ``memory`` builds what it remembers into (default: the scratch graph);
-    ``backend`` chooses the engines' episode memory (``inproc`` or ``neo4j``; default the config's,
-    which a header never names: both give the same events)."""
+    ``memory`` chooses the engines' episode memory (``inproc`` or ``neo4j``; default the config's,
+    which a header never names: both give the same events); ``graph_sink`` replaces the sink that
+    choice implies (default: none for ``inproc``, the scratch graph for ``neo4j``; a factory other
+    than :func:`~mhbp.run.graph_sink.no_graph_sink` gets a driver, from ``driver``/``database`` or
+    ``resolve_settings()``). ``keep_scratch`` leaves the scratch graph (run key :func:`scratch_run_id`)
+    for the caller to inspect and drop; ``observers`` watch the re-run (see :mod:`mhbp.run.session`;
+    they see the logged header)."""
     path = Path(path)
     reader = open_log(path)
     header, status = reader.header, reader.status()
     config, body = preflight(header, str(path))
-    if backend is not None:
-        config = override(config, memory=backend)
+    if memory is not None:
+        config = override(config, memory=memory)
     logged = list(reader.events())
     result = ReplayResult(path, header, status, len(logged), 1, None, [header])
     notes = result.notes
@@ -163,11 +169,15 @@ def replay(
     elif ended is not None and ended.reason == "interrupted":
         notes.append(f"the recording was interrupted at t={ended.t_ns / 1e9:.3f} s; replaying up to there")
 
-    driver, database, own_driver = driver_or_open(driver, database)
+    if graph_sink is None:
+        graph_sink = scratch_graph_sink if config.decision.memory == "neo4j" else no_graph_sink
+    own_driver = False
+    if graph_sink is not no_graph_sink:
+        driver, database, own_driver = driver_or_open(driver, database)
     wall0 = time.perf_counter()
     try:
         result.compared, result.difference, replayed = _run(
-            config, body, header, logged, ended, driver, database, on_step, keep_scratch, observers, memory
+            config, body, header, logged, ended, driver, database, on_step, keep_scratch, observers, graph_sink
         )
         result.events.extend(replayed)
     finally:
@@ -199,28 +209,28 @@ def _check_header(header: RunStarted, config: Any, body: Any) -> Difference | No
 
 def _run(
     config: Any, body: Any, header: RunStarted, logged: list[Event], ended: RunEnded | None,
-    driver: Any, database: str, on_step: Callable[[Any], None] | None, keep_scratch: bool = False,
+    driver: Any, database: str | None, on_step: Callable[[Any], None] | None, keep_scratch: bool = False,
     observers: Iterable[object] = (),
-    memory: MemoryFactory = graph_memory,
+    graph_sink: GraphSinkFactory = no_graph_sink,
 ) -> tuple[int, Difference | None, list[Event]]:
     """Run the agent loop against the log; returns (events compared, first difference, replayed events)."""
-    remembered = memory(driver, database, header.run_id, key=scratch_run_id(header.run_id))
+    sink = graph_sink(driver, database, header.run_id, key=scratch_run_id(header.run_id))
     try:
-        sink = CheckingSink(logged[:-1] if ended is not None else logged)
+        checking = CheckingSink(logged[:-1] if ended is not None else logged)
         # the stop rule reads the session's clock; it is first called once the session exists
-        stop = _stopper(sink, lambda: session.time_ns, logged, ended)
+        stop = _stopper(checking, lambda: session.time_ns, logged, ended)
         session = Session(
-            config, header.seed, body, header, writer=sink, memory=remembered,
+            config, header.seed, body, header, writer=checking, graph_sink=sink,
             inputs=LogInputSource.from_log(logged), stop=stop, on_step=on_step, observers=observers,
         )
         try:
             session.run()
         except Diverged as exc:
-            return exc.difference.index, exc.difference, sink.events
-        replayed = sink.events
+            return exc.difference.index, exc.difference, checking.events
+        replayed = checking.events
         if ended is not None and ended.reason in ("completed", "interrupted"):
             final = session.ended_event()
-            index = sink.count
+            index = checking.count
             if index < len(logged):
                 try:
                     check(index, logged[index], final)
@@ -228,13 +238,13 @@ def _run(
                     return index, exc.difference, replayed
                 session.end(index, final)  # as the recorder does when it closes the log
                 return index + 1, None, [*replayed, final]
-        if sink.count < len(logged) - (1 if ended is not None else 0):
-            index = sink.count
+        if checking.count < len(logged) - (1 if ended is not None else 0):
+            index = checking.count
             return index, Difference(index, logged[index].KIND, "<length>", logged[index].KIND, f"<{index} events>"), replayed
         return 1 + len(replayed), None, replayed
     finally:
         if not keep_scratch:
-            remembered.drop()
+            sink.drop()
 
 
 def _stopper(sink: CheckingSink, clock: Callable[[], int], logged: list[Event], ended: RunEnded | None) -> Callable[[], bool]:

@@ -111,7 +111,7 @@ def ship(
                 echo(f"recording {name} ({SHIPPED[name]:g} s simulated, seed {SEED}) …")
             config = resolve_config(name, sim_seconds=SHIPPED[name], tutor="scripted")
             out = shipped_path(name, out_dir)
-            result = record(config, SEED, out=out, driver=driver, database=database, handle_sigint=False)
+            result = record(config, SEED, out=out, driver=driver, database=database, handle_sigint=False, force=True)
             golden = golden_record(driver, database, result.header.run_id, out)
             write_golden(golden, golden_path(name, out_dir))
             graph_drop(driver, database, result.header.run_id)

@@ -16,7 +16,7 @@ Each loop step happens at one simulation instant ``now`` and always moves time f
 
 Every event goes to the log writer, then to the engines' episode memory, then to every extra
 engine that has ``on_event(index, event)`` (the learner hook: a learner sees each event as it is
-logged, and perceives through ``PerceptionRecorded`` and ``FeedbackGiven`` only), then the live graph
+logged, and perceives through ``PerceptionRecorded`` and ``FeedbackGiven`` only), then the graph sink's
 projector; the memory is synced (``EpisodeMemory.sync``) before any engine reads it (Decision
 cycle, drift check, brainstorm pick), so what an engine sees after event *k* is the offline
 projection of the first *k* events, whichever backend (``decision.memory``) serves it.
@@ -38,16 +38,12 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
 from mhbp.config.model import RunConfig
-from mhbp.engines.memory import open_memory
-from mhbp.graphdb.read import GraphReader
 from mhbp.ids import IdCounter
-from mhbp.run.engine_set import build_engines
+from mhbp.run.engine_set import EngineSet
 from mhbp.run.inputs import InputSource
 from mhbp.run.stats import AgentStats
 from mhbp.run.timers import NS, ORDER, Timers, extra_timer, ns
 from mhbp.run.tutor_protocol import TutorRejected, TutorReward
-from mhbp.seeding import named_stream
-from mhbp.tasks.environment import TaskEnvironment
 from recorders.events import (
     Event,
     InputRejected,
@@ -59,9 +55,12 @@ from recorders.events import (
 )
 
 if TYPE_CHECKING:
-    from mhbp.body.controller import Controller
+    import numpy as np
 
-__all__ = ["MAX_PENDING", "Agent", "AgentStats", "EventSink", "LiveProjector"]
+    from mhbp.body.controller import Controller
+    from mhbp.tasks.environment import TaskEnvironment
+
+__all__ = ["MAX_PENDING", "Agent", "AgentStats", "EventSink", "Projector"]
 
 MAX_PENDING = 3
 """Timer-made macro-actions that may wait for the controller before a timer skips its tick."""
@@ -71,9 +70,11 @@ class EventSink(Protocol):
     def write(self, event: Event) -> int: ...
 
 
-class LiveProjector(Protocol):
+class Projector(Protocol):
+    """The graph sink's side of the loop (see :mod:`mhbp.run.graph_sink`)."""
+
     def process_event(self, index: int, event: Event) -> None: ...
-    def flush(self) -> None: ...
+    def sync(self) -> None: ...
 
 
 @dataclass
@@ -92,20 +93,25 @@ class _Job:
 
 
 class Agent:
-    """Runs engines and the controller on one simulation-time schedule (see the module doc)."""
+    """Runs engines and the controller on one simulation-time schedule (see the module doc).
+
+    It builds nothing: the :class:`~mhbp.run.session.Session` hands it the episode memory, the
+    engines, the task environment, the timers and the controller's random stream."""
 
     def __init__(
         self,
         *,
         config: RunConfig,
-        seed: int,
         header: RunStarted,
         controller: Controller,
         writer: EventSink,
-        projector: LiveProjector,
-        graph: GraphReader | None,
-        memory: Any = None,
-        ids: IdCounter | None = None,
+        projector: Projector,
+        memory: Any,
+        engines: EngineSet,
+        task: TaskEnvironment,
+        timers: Timers,
+        rng: np.random.Generator,
+        ids: IdCounter,
         inputs: InputSource | None = None,
         stop: Callable[[], bool] | None = None,
         pace: Callable[[int], None] | None = None,
@@ -115,22 +121,18 @@ class Agent:
         self.controller = controller
         self.writer = writer
         self.projector = projector
-        self.graph = graph
-        if memory is None:
-            memory = open_memory(config.decision.memory, window=config.decision.state_perceptions,
-                                 graph=graph, sync=projector.flush)
         self.memory = memory
         """The engines' episode memory (``mhbp.engines.memory``), fed every event, synced before reads."""
-        self.ids = ids if ids is not None else IdCounter()
+        self.ids = ids
         self.inputs = inputs
         self.stop = stop or (lambda: False)
         self.pace = pace
         self.on_step = on_step
         self.stats = AgentStats()
         self._advance_log = getattr(writer, "advance", None)
-        self._exec_rng = named_stream(seed, "controller")
+        self._exec_rng = rng
+        """The controller's stream (the parameters of random micro-actions)."""
 
-        engines = build_engines(config, seed, graph, controller, self.ids, memory)
         self.babbling: Any = engines.babbling
         self.brainstorm: Any = engines.brainstorm
         self.understanding = engines.understanding
@@ -140,7 +142,7 @@ class Agent:
             engine.on_event for _, engine in self.extra if callable(getattr(engine, "on_event", None))
         ]
         """The extra engines' ``on_event(index, event)`` hooks, in ``engines.extra`` order."""
-        self.task = TaskEnvironment(config, seed, controller, self.ids, self.understanding.from_task)
+        self.task = task
 
         self._urgent: deque[_Job] = deque()
         self._timed: deque[_Job] = deque()
@@ -150,7 +152,7 @@ class Agent:
         self._plan_active = False
         self._cycle_waiting = False
         self._babble_interval = config.babbling.interval_seconds
-        self.timers = Timers(config, decision=self.decision is not None, extra=config.engines.extra)
+        self.timers = timers
         self._emit_indexed(0, header)
 
     # ------------------------------------------------------------------ main loop
@@ -181,7 +183,7 @@ class Agent:
             if self.on_step is not None:
                 self.on_step(self.stats)
         self._drain_inputs()
-        self.projector.flush()
+        self.projector.sync()
         self.stats.ended = reason
         return self.stats
 

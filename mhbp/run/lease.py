@@ -11,6 +11,11 @@ parameterised statement (``mhbp/cypher/lease_acquire.cypher``); the second one i
 * ``expires`` is on the server's clock; the holder renews it every ``RENEW_S`` seconds from a
   background thread, so an owner on another host that died frees the run id after ``TTL_S``.
 * The lease is released when the recording ends (also on errors and Ctrl-C).
+
+It is taken only where two runs could write the same graph: ``mhbp record --graph live|after``
+(a recording with ``--graph none`` writes no graph; its log file is its own claim, see
+:mod:`mhbp.outputs`), and by ``mhbp graph drop`` for the moment it deletes a run's graph, so a graph
+that a recording is writing is never deleted under it.
 """
 
 from __future__ import annotations
@@ -65,8 +70,11 @@ def describe(owner: str) -> str:
 class RunLease:
     """Holds the lease on ``run_id`` while the ``with`` block runs (see the module docstring)."""
 
-    def __init__(self, driver: Any, database: str, run_id: str) -> None:
+    def __init__(self, driver: Any, database: str, run_id: str, *,
+                 hint: str = "wait for that recording to end, or give this one another --run-id") -> None:
         self.driver, self.database, self.run_id = driver, database, run_id
+        self.hint = hint
+        """The way out named when the lease is held (what the caller could do instead)."""
         self.owner = owner_id()
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
@@ -92,7 +100,7 @@ class RunLease:
                 raise RunLeaseError(
                     f"run {self.run_id!r} is being recorded by {describe(holder)} (its lease in the graph runs "
                     f"{max(0, int(record['left_ms'])) / 1000:.0f} s more and is renewed while it records)",
-                    hint="wait for that recording to end, or give this one another --run-id",
+                    hint=self.hint,
                 )
             stale = holder  # its process is gone: take the lease over, unless someone else just did
         else:

@@ -10,12 +10,16 @@ from mhbp.config.experiments import load_config
 from mhbp.config.fields import field_ranges
 from mhbp.config.model import RunConfig, RunSection
 from mhbp.engines.memory import check_kind
-from mhbp.errors import ConfigError, LogError, did_you_mean
+from mhbp.errors import ConfigError, did_you_mean
 from mhbp.ids import run_id_problem
+from mhbp.outputs import log_partial
+from recorders.events import MAX_INT
 
 TUTOR_KINDS = ("scripted", "human", "none")
 GRAPH_MODES = ("live", "after", "none")
 """``mhbp record --graph``: build the Neo4j graph during the run, after it, or not at all."""
+MAX_SEED = MAX_INT
+"""The largest seed a run header can hold (an event's integers are 64-bit signed)."""
 
 
 def resolve_config(
@@ -54,10 +58,13 @@ def override(config: RunConfig, *, sim_seconds: float | None = None, tutor: str 
     return config
 
 
-def check_seed(seed: object) -> int:
-    """A seed is a non-negative whole number."""
+def check_seed(seed: object, option: str = "--seed") -> int:
+    """A seed is a whole number from 0 to :data:`MAX_SEED` (what the run header can hold)."""
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ConfigError(f"--seed {seed!r} must be a non-negative whole number")
+        raise ConfigError(f"{option} {seed!r} must be a non-negative whole number")
+    if seed > MAX_SEED:
+        raise ConfigError(f"{option} {seed} is too large: a run header holds seeds from 0 to {MAX_SEED} (2**63 - 1)",
+                          hint="use a smaller seed")
     return seed
 
 
@@ -68,18 +75,9 @@ def check_run_id(run_id: str) -> None:
         raise ConfigError(f"run id {run_id!r} is not usable: {problem}", hint="e.g. my-run-1")
 
 
-def check_output(out: Path) -> Path:
-    """``out`` is a file name in an existing folder."""
-    if out.is_dir():
-        raise LogError(f"output {out} is a directory", hint="give a file name, e.g. -o run.mcap")
-    if not out.parent.is_dir():
-        raise LogError(f"output folder {out.parent} does not exist", hint="create it or choose another -o")
-    return out
-
-
 def partial_path(out: Path) -> Path:
-    """Where the log is written until the run ends cleanly."""
-    return out.with_name(out.name + ".partial")
+    """Where the log is written until the run ends cleanly (:func:`mhbp.outputs.log_partial`)."""
+    return log_partial(out)
 
 
 def check_graph_mode(config: RunConfig, graph: str) -> None:

@@ -1,20 +1,27 @@
-"""``mhbp record``: one run of the agent, written to an MCAP log while the graph is built live.
+"""``mhbp record``: one run of the agent, written to an MCAP log (and, when asked, into the Neo4j graph).
 
 Order of work: check the options (:mod:`mhbp.run.options`), load the body, build the header
 (:mod:`mhbp.run.header`: a run id derived from experiment, seed, config and body, so the same
-inputs give the same bytes), then wire the run (:class:`~mhbp.run.session.Session`, which drops
-any graph stored under that run id and builds the engines) and run it with the log writer.
-What recording adds to the session: the log file, a lease on the run id in the graph (a second
-recording of the same run id is refused, see :mod:`mhbp.run.lease`), the human tutor's socket,
-Ctrl-C/SIGTERM handling and ``--realtime`` pacing.
+inputs give the same bytes), claim the output (:mod:`mhbp.outputs`), then — only when the run
+writes a graph — open Neo4j and take the run id's lease, then wire the run
+(:class:`~mhbp.run.session.Session`, which builds the engines) and run it with the log writer.
 
-The graph (``graph=``, ``mhbp record --graph``): ``live`` (default) projects the events in a
-background thread as soon as the log has them on disk (:class:`projections.live.LiveGraph`: the
-graph follows the log, never leads it); ``after`` projects the finished log once the run ends;
-``none`` leaves it to ``mhbp project``. A live graph that fails (Neo4j gone) stops the recording at
-the next event with one line naming the kept log, which holds every event and which the graph never
-got ahead of (``mhbp project LOG`` completes the graph from it); one that fails while the run is
-closed is reported after the log is finished and renamed.
+Exclusion: the log file is the run's own claim — ``LOG.partial`` created exclusively and locked
+for the whole run, so a second recording into the same ``-o`` is refused in one line, an existing
+log is replaced only with ``force`` (``--force``), and a stale ``LOG.partial`` of a crashed
+recording is refused (recover it with ``mhbp log recover``, delete it, or ``--force``). The Neo4j
+lease on the run id (:mod:`mhbp.run.lease`) is taken only where two runs could write the same
+graph: ``--graph live`` and ``--graph after``.
+
+The graph (``graph=``, ``mhbp record --graph``) is a sink the run asks for
+(:mod:`mhbp.run.graph_sink`): ``live`` (default) projects the events in a background thread as
+soon as the log has them on disk (:class:`projections.live.LiveGraph`: the graph follows the log,
+never leads it); ``after`` projects the finished log once the run ends; ``none`` opens no driver
+and needs no server (a graph already stored under the run id is left alone; ``mhbp project``
+builds one later). A live graph that fails (Neo4j gone) stops the recording at the next event with
+one line naming the kept log, which holds every event and which the graph never got ahead of
+(``mhbp project LOG`` completes the graph from it); one that fails while the run is closed is
+reported after the log is finished and renamed.
 
 The log is written to ``LOG.partial`` and renamed to ``LOG`` only when the run ended cleanly
 (completed, or interrupted with Ctrl-C or SIGTERM); a crash leaves the readable ``.partial`` and never
@@ -29,7 +36,7 @@ import os
 import signal
 import threading
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass
 from pathlib import Path
@@ -42,11 +49,13 @@ from mhbp.config.engine_tables import complete as complete_engine_settings
 from mhbp.config.model import RunConfig
 from mhbp.errors import GraphError, LogError, MhbpError, Neo4jUnavailableError
 from mhbp.graphdb.connect import driver_or_open
+from mhbp.outputs import OutputClaim, claim_output
+from mhbp.run.graph_sink import GraphSink, GraphSinkFactory, live_graph_sink, no_graph_sink
 from mhbp.run.header import make_header
 from mhbp.run.lease import RunLease
-from mhbp.run.options import check_graph_mode, check_output, check_run_id, check_seed, partial_path, resolve_config
+from mhbp.run.options import check_graph_mode, check_run_id, check_seed, partial_path, resolve_config
 from mhbp.run.pacing import Pacer
-from mhbp.run.session import Memory, MemoryFactory, Session, graph_memory, live_graph_memory, no_graph_memory
+from mhbp.run.session import Session
 from mhbp.run.stats import AgentStats
 from mhbp.run.tutor import TutorServer
 from projections.graph import GraphProjector
@@ -94,17 +103,20 @@ def record(
     run_id: str | None = None,
     inputs: Any = None,
     observers: Iterable[object] = (),
-    memory: MemoryFactory = graph_memory,
+    graph_sink: GraphSinkFactory | None = None,
     graph: str = "live",
+    force: bool = False,
 ) -> RecordResult:
-    """Record one run; see the module docstring. ``driver``/``database`` default to ``resolve_settings()``.
+    """Record one run; see the module docstring. ``driver``/``database`` default to ``resolve_settings()``
+    (opened only when the run writes a graph).
 
     ``run_id`` replaces the derived run id (two recordings with the same id and inputs give the same
     bytes). ``inputs`` replaces the human tutor's socket with another :class:`~mhbp.run.inputs.InputSource`
     (e.g. :class:`~mhbp.run.inputs.LogInputSource` to re-apply a log's tutor input). ``observers``
-    watch the run and ``memory`` builds what it remembers into (see :mod:`mhbp.run.session`); with
-    the default :func:`~mhbp.run.session.graph_memory`, ``graph`` says when the Neo4j graph is
-    built: ``live``, ``after`` or ``none`` (module doc)."""
+    watch the run. ``graph`` says when the Neo4j graph is built: ``live``, ``after`` or ``none``
+    (module doc); ``graph_sink`` replaces the sink ``graph`` picks (see :mod:`mhbp.run.graph_sink`:
+    a factory other than :func:`~mhbp.run.graph_sink.no_graph_sink` gets a driver and the lease).
+    ``force`` replaces an existing log at ``out`` (or a stale ``out.partial``) when the run ends."""
     check_seed(seed)
     if run_id is not None:
         check_run_id(run_id)
@@ -112,80 +124,112 @@ def record(
     config = complete_engine_settings(config)  # the header carries every extra engine's settings
     body = load_body(config.body.path)
     header = make_header(config, seed, body, run_id)
-    out = check_output(Path(out) if out is not None else Path.cwd() / f"{header.run_id}.mcap")
-    partial = partial_path(out)
+    target = Path(out) if out is not None else Path.cwd() / f"{header.run_id}.mcap"
+    custom = graph_sink is not None and graph_sink is not no_graph_sink
+    needs_graph = custom or graph == "after" or (graph_sink is None and graph == "live")
+    with claim_output(target, force=force, error=LogError, stale_hint=_stale_hint) as claim:
+        args = (config, seed, body, header, graph, realtime, on_step, on_start, stop, tutor_announce, handle_sigint, inputs, observers)
+        if not needs_graph:
+            return _record(claim, no_graph_sink(run_id=header.run_id, mode=graph), None, None, *args)
+        with _graph_lease(driver, database, header.run_id) as (driver, database):
+            if custom:
+                sink = graph_sink(driver, database, header.run_id, key=None)
+            elif graph == "live":
+                sink = live_graph_sink(driver, database, header.run_id)
+            else:  # after: the finished log's projection replaces the graph of the run id
+                GraphProjector(driver, database=database).drop(header.run_id)
+                sink = no_graph_sink(run_id=header.run_id, mode=graph)
+            return _record(claim, sink, driver, database, *args)
 
+
+def _stale_hint(partial: Path, out: Path) -> str:
+    return (f"a recording into it was killed or crashed: recover its events with 'mhbp log recover {partial} OUT', "
+            "delete it, or add --force to record over it")
+
+
+@contextmanager
+def _graph_lease(driver: Any, database: str | None, run_id: str) -> Iterator[tuple[Any, str]]:
+    """A driver (the caller's, or one opened from the settings and closed after) and the lease on
+    ``run_id`` in its graph, for a run that writes the graph (a second one is refused here)."""
     driver, database, own_driver = driver_or_open(driver, database)
-    lease = RunLease(driver, database, header.run_id)  # the run writes the graph of its run id
     try:
+        lease = RunLease(driver, database, run_id)
         lease.acquire()  # before the run's graph is dropped: a second recording of the run id stops here
-        if memory is not graph_memory:
-            remembered = memory(driver, database, header.run_id, key=None)
-        elif graph == "live":
-            remembered = live_graph_memory(driver, database, header.run_id)
-        else:
-            remembered = no_graph_memory(driver, database, header.run_id, graph)
-        tutor_ctx: Any = nullcontext(None)
-        if config.tutor.kind == "human" and inputs is None:
-            tutor_ctx = TutorServer(header.run_id, announce=tutor_announce)
-        with _interrupt_flag(handle_sigint) as interrupted, tutor_ctx as server:
-            sink = _LateSink()
-            pacer = Pacer() if realtime else None
-            session = Session(
-                config, seed, body, header, writer=sink, memory=remembered,
-                inputs=inputs if inputs is not None else server, stop=_any_of(interrupted, stop),
-                pace=pacer, on_step=on_step, observers=observers,
-            )
-            try:
-                writer = sink.inner = LogWriter(partial, header, flush_seconds=config.run.flush_seconds)
-            except OSError as exc:
-                raise LogError(f"cannot start the log {partial}: {exc.strerror or exc}", hint="free some space or choose another -o") from None
-            attach = getattr(remembered.projector, "attach", None)
-            if attach is not None:
-                attach(writer)  # the live graph applies only what this log has on disk
-            if on_start is not None:
-                on_start(header, partial)
-            wall0 = time.perf_counter()
-            if pacer is not None:
-                pacer.wall0 = wall0
-            try:
-                stats = session.run()
-            except BaseException as exc:
-                failure = _io_failure(exc, partial, writer)
-                if failure is None:
-                    reason = "interrupted" if isinstance(exc, KeyboardInterrupt) else f"error: {type(exc).__name__}: {exc}"
-                    _close(writer, session, remembered, RunEnded(t_ns=session.time_ns, reason=reason[:500]))
-                    if isinstance(exc, KeyboardInterrupt):
-                        os.replace(partial, out)
-                    raise
-                _end_after(failure, writer, session, remembered, RunEnded(t_ns=session.time_ns, reason=f"error: {failure}"[:500]))
-                raise failure from None
-            try:
-                graph_failure = _close(writer, session, remembered, session.ended_event())
-            except BaseException as exc:
-                failure = _io_failure(exc, partial, writer)
-                if failure is None:
-                    raise
-                _end_after(failure, writer, session, remembered, None)
-                raise failure from None
-            wall = time.perf_counter() - wall0
-        os.replace(partial, out)
-        if graph_failure is not None:
-            raise graph_failure  # the log is complete and has its name: one line, non-zero exit
-        graph_seconds = 0.0
-        if graph == "after":
-            start = time.perf_counter()
-            project_log(out, {"graph": GraphProjector(driver, database=database)})
-            graph_seconds = time.perf_counter() - start
-        return RecordResult(out, header, stats, wall, session.flush_seconds, completed=stats.ended == "completed",
-                            graph=graph, graph_seconds=graph_seconds)
+        try:
+            yield driver, database
+        finally:
+            lease.release()
     finally:
-        lease.release()
         if own_driver:
             driver.close()
 
 
-def _close(writer: LogWriter, session: Session, memory: Memory, ended: RunEnded, *, graph: bool = True) -> GraphError | None:
+def _record(
+    claim: OutputClaim, sink: GraphSink, driver: Any, database: str | None,
+    config: RunConfig, seed: int, body: Any, header: RunStarted, graph: str, realtime: bool, on_step: Callable[[AgentStats], None] | None,
+    on_start: Callable[[RunStarted, Path], None] | None, stop: Callable[[], bool] | None, tutor_announce: Path | None,
+    handle_sigint: bool, inputs: Any, observers: Iterable[object],
+) -> RecordResult:
+    """The run itself, with its output claimed and its graph sink made (see :func:`record`)."""
+    partial = claim.partial
+    tutor_ctx: Any = nullcontext(None)
+    if config.tutor.kind == "human" and inputs is None:
+        tutor_ctx = TutorServer(header.run_id, announce=tutor_announce)
+    with _interrupt_flag(handle_sigint) as interrupted, tutor_ctx as server:
+        late = _LateSink()
+        pacer = Pacer() if realtime else None
+        session = Session(
+            config, seed, body, header, writer=late, graph_sink=sink,
+            inputs=inputs if inputs is not None else server, stop=_any_of(interrupted, stop),
+            pace=pacer, on_step=on_step, observers=observers,
+        )
+        try:
+            writer = late.inner = LogWriter(partial, header, flush_seconds=config.run.flush_seconds)
+        except OSError as exc:
+            raise LogError(f"cannot start the log {partial}: {exc.strerror or exc}", hint="free some space or choose another -o") from None
+        claim.keep = True  # from here on a crash leaves the readable partial log
+        attach = getattr(sink.projector, "attach", None)
+        if attach is not None:
+            attach(writer)  # the live graph applies only what this log has on disk
+        if on_start is not None:
+            on_start(header, partial)
+        wall0 = time.perf_counter()
+        if pacer is not None:
+            pacer.wall0 = wall0
+        try:
+            stats = session.run()
+        except BaseException as exc:
+            failure = _io_failure(exc, partial, writer)
+            if failure is None:
+                reason = "interrupted" if isinstance(exc, KeyboardInterrupt) else f"error: {type(exc).__name__}: {exc}"
+                _close(writer, session, sink, RunEnded(t_ns=session.time_ns, reason=reason[:500]))
+                if isinstance(exc, KeyboardInterrupt):
+                    claim.commit()
+                raise
+            _end_after(failure, writer, session, sink, RunEnded(t_ns=session.time_ns, reason=f"error: {failure}"[:500]))
+            raise failure from None
+        try:
+            graph_failure = _close(writer, session, sink, session.ended_event())
+        except BaseException as exc:
+            failure = _io_failure(exc, partial, writer)
+            if failure is None:
+                raise
+            _end_after(failure, writer, session, sink, None)
+            raise failure from None
+        wall = time.perf_counter() - wall0
+    out = claim.commit()
+    if graph_failure is not None:
+        raise graph_failure  # the log is complete and has its name: one line, non-zero exit
+    graph_seconds = 0.0
+    if graph == "after":
+        start = time.perf_counter()
+        project_log(out, {"graph": GraphProjector(driver, database=database)})
+        graph_seconds = time.perf_counter() - start
+    return RecordResult(out, header, stats, wall, session.flush_seconds, completed=stats.ended == "completed",
+                        graph=graph, graph_seconds=graph_seconds)
+
+
+def _close(writer: LogWriter, session: Session, sink: GraphSink, ended: RunEnded, *, graph: bool = True) -> GraphError | None:
     """Append ``RunEnded`` to the log and (unless ``graph`` is False) the graph, finish the file,
     stop the live graph.
 
@@ -204,7 +248,7 @@ def _close(writer: LogWriter, session: Session, memory: Memory, ended: RunEnded,
             session.stats.events += 1
     finally:
         writer.close()
-        close = getattr(memory.projector, "close", None)
+        close = getattr(sink.projector, "close", None)
         try:
             if close is not None:
                 close()
@@ -233,7 +277,7 @@ def _io_failure(exc: BaseException, partial: Path, writer: LogWriter) -> MhbpErr
     return Neo4jUnavailableError(f"{one_line}; the recording stopped and its log is kept as {partial}", hint=hint)
 
 
-def _end_after(failure: MhbpError, writer: LogWriter, session: Session, memory: Memory, ended: RunEnded | None) -> None:
+def _end_after(failure: MhbpError, writer: LogWriter, session: Session, sink: GraphSink, ended: RunEnded | None) -> None:
     """Finish the log after ``failure``, never through the graph: on a full disk write nothing more
     (what is on disk stays readable), else append ``ended`` and the footer when the disk takes them.
     The live graph's thread is stopped either way (its own failure is part of ``failure``)."""
@@ -242,11 +286,11 @@ def _end_after(failure: MhbpError, writer: LogWriter, session: Session, memory: 
             writer.abandon()
             return
         try:
-            _close(writer, session, memory, ended, graph=False)
+            _close(writer, session, sink, ended, graph=False)
         except OSError:
             writer.abandon()
     finally:
-        close = getattr(memory.projector, "close", None)
+        close = getattr(sink.projector, "close", None)
         if close is not None:
             try:
                 close()

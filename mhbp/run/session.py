@@ -2,17 +2,16 @@
 
 A :class:`Session` is built from the resolved config, the seed, the loaded body, the run header,
 the external inputs and two sinks — the event writer (the log file, or replay's checking sink)
-and the run's :class:`Memory` (the live graph it writes). It builds the controller, the id
-counter and the :class:`~mhbp.run.agent.Agent` (which builds the engines and their episode
-memory: ``decision.memory`` = ``inproc``, in-process, or ``neo4j``, this graph's reader with the
-live projector's flush as its sync), and runs the loop; the caller closes the run with
-:meth:`Session.end`.
-
-The memory is the hook for another backend: ``record(..., memory=factory)`` and
-``replay(..., memory=factory)`` take a :data:`MemoryFactory` in place of :func:`graph_memory`.
+and the run's :class:`~mhbp.run.graph_sink.GraphSink` (the graph it writes, or none). It is the one
+place a run is wired: it builds the controller, the id counter, the engines' episode memory
+(``decision.memory`` = ``inproc``, in-process, or ``neo4j``: the graph sink's reader, synced through
+its projector), the engines (:func:`~mhbp.run.engine_set.build_engines`, each with its own
+stream), the task environment (``[task]``), the timers and the controller's random stream, and hands
+them to the :class:`~mhbp.run.agent.Agent`, which only runs the loop; the caller closes the run
+with :meth:`Session.end`.
 
 Observers watch a run without taking part in it: an object with ``on_event(index, event)`` is
-called for every event after the live projector took it (the header first, ``RunEnded`` last;
+called for every event after the graph sink took it (the header first, ``RunEnded`` last;
 a replay passes the logged header), one with ``on_physics_step(controller)`` after every MuJoCo
 step (the controller then steps one at a time, which integrates exactly as one batched call).
 Observers must not change the body, the graph or the loop; whatever they do, the events are the same.
@@ -25,23 +24,23 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
 from typing import Any, Protocol
 
 from mhbp.body.controller import Controller
 from mhbp.config.model import RunConfig
-from mhbp.errors import ConfigError
-from mhbp.graphdb.read import GraphReader
+from mhbp.engines.memory import open_memory
 from mhbp.ids import IdCounter
-from mhbp.run.agent import Agent, EventSink, LiveProjector
+from mhbp.run.agent import Agent, EventSink
+from mhbp.run.engine_set import build_engines
+from mhbp.run.graph_sink import GraphSink, SinkProjector
 from mhbp.run.inputs import InputSource
 from mhbp.run.stats import AgentStats
-from projections.graph import GraphProjector
-from projections.live import LiveGraph
-from projections.project import RenamingProjector
+from mhbp.run.timers import Timers
+from mhbp.seeding import named_stream
+from mhbp.tasks.environment import TaskEnvironment
 from recorders.events import Event, RunEnded, RunStarted
 
-__all__ = ["EventObserver", "Memory", "MemoryFactory", "Session", "StepObserver", "graph_memory"]
+__all__ = ["EventObserver", "Session", "StepObserver"]
 
 
 class EventObserver(Protocol):
@@ -52,89 +51,14 @@ class StepObserver(Protocol):
     def on_physics_step(self, controller: Controller) -> None: ...
 
 
-@dataclass
-class Memory:
-    """What a run remembers into and recalls from: the live projector it feeds every event to,
-    the reader its engines query, and how to empty it (``drop``)."""
-
-    projector: LiveProjector
-    reader: GraphReader
-    drop: Callable[[], Any]
-
-
-MemoryFactory = Callable[..., Memory]
-"""How ``record``/``replay`` get a run's memory: called as ``factory(driver, database, run_id, key=key)``
-(``key``: the graph key, None for the run id); :func:`graph_memory` is the default."""
-
-
-def graph_memory(driver: Any, database: str, run_id: str, *, key: str | None = None) -> Memory:
-    """The Neo4j graph of a run under graph key ``key`` (default: the run id), emptied first.
-
-    With another ``key`` the header is renamed on its way to the graph (a replay's scratch
-    namespace), while the events the agent produces keep ``run_id``."""
-    key = run_id if key is None else key
-    inner = GraphProjector(driver, database=database)
-    inner.drop(key)  # a run starts from an empty graph (re-recording the same run id replaces it)
-    projector: LiveProjector = inner if key == run_id else RenamingProjector(inner, key)
-    return Memory(projector, GraphReader(driver, database, key), lambda: inner.drop(key))
-
-
-def live_graph_memory(driver: Any, database: str, run_id: str) -> Memory:
-    """The Neo4j graph of a recording, fed behind its log by a background thread
-    (:class:`~projections.live.LiveGraph`; bind the log with ``memory.projector.attach(writer)``)."""
-    inner = GraphProjector(driver, database=database)
-    inner.drop(run_id)
-    return Memory(LiveGraph(inner), GraphReader(driver, database, run_id), lambda: inner.drop(run_id))
-
-
-def no_graph_memory(driver: Any, database: str, run_id: str, mode: str) -> Memory:
-    """No live graph (``--graph after|none``): events go to the log only, a graph read is refused.
-    A graph stored under the run id is dropped all the same (it would not match the new log)."""
-    inner = GraphProjector(driver, database=database)
-    inner.drop(run_id)
-    return Memory(_NoGraph(), _NoGraphReader(run_id, mode), lambda: inner.drop(run_id))  # type: ignore[arg-type]
-
-
-class _NoGraph:
-    """The projector of a run without a live graph."""
-
-    def attach(self, log: Any) -> None:
-        return None
-
-    def process_event(self, index: int, event: Event) -> None:
-        return None
-
-    def flush(self) -> None:
-        return None
-
-    sync = flush
-
-    def close(self) -> None:
-        return None
-
-
-class _NoGraphReader:
-    """Stands in for the graph reader when the run builds no live graph: any read is refused."""
-
-    def __init__(self, run_id: str, mode: str) -> None:
-        self.run_id = run_id
-        self._mode = mode
-
-    def query(self, name: str, **params: Any) -> list[dict[str, Any]]:
-        raise ConfigError(
-            f"an engine read the graph (query '{name}') but this recording builds it {self._mode!r}, not live",
-            hint="record with --graph live, or with a memory that does not read Neo4j",
-        )
-
-
 class _Projecting:
-    """The agent's projector: times the live projector (flushes may write Neo4j), then tells observers."""
+    """The agent's projector: times the graph sink's projector (its syncs may write Neo4j), then tells observers."""
 
-    def __init__(self, inner: LiveProjector, observers: list[EventObserver]) -> None:
+    def __init__(self, inner: SinkProjector, observers: list[EventObserver]) -> None:
         self.inner = inner
         self.observers = observers
         self.seconds = 0.0
-        self.flushes = 0
+        self.syncs = 0
 
     def process_event(self, index: int, event: Event) -> None:
         start = time.perf_counter()
@@ -143,11 +67,11 @@ class _Projecting:
         for observer in self.observers:
             observer.on_event(index, event)
 
-    def flush(self) -> None:
+    def sync(self) -> None:
         start = time.perf_counter()
-        self.inner.flush()
+        self.inner.sync()
         self.seconds += time.perf_counter() - start
-        self.flushes += 1
+        self.syncs += 1
 
 
 class Session:
@@ -161,7 +85,7 @@ class Session:
         header: RunStarted,
         *,
         writer: EventSink,
-        memory: Memory,
+        graph_sink: GraphSink,
         inputs: InputSource | None = None,
         stop: Callable[[], bool] | None = None,
         pace: Callable[[int], None] | None = None,
@@ -172,16 +96,23 @@ class Session:
         for observer in observers:
             if not callable(getattr(observer, "on_event", None)) and not callable(getattr(observer, "on_physics_step", None)):
                 raise TypeError(f"observer {observer!r} has neither on_event(index, event) nor on_physics_step(controller)")
-        self.config, self.seed, self.header, self.memory = config, seed, header, memory
+        self.config, self.seed, self.header, self.graph_sink = config, seed, header, graph_sink
         self.controller = Controller(body, config)
         self.controller.step_observers.extend(o.on_physics_step for o in observers if callable(getattr(o, "on_physics_step", None)))
-        self.projector = _Projecting(memory.projector, [o for o in observers if callable(getattr(o, "on_event", None))])
-        # Building the agent builds the engines: a config or body they refuse (unknown motor, a
-        # scripted task without its sites …) stops here, before the caller opens any file.
+        self.projector = _Projecting(graph_sink.projector, [o for o in observers if callable(getattr(o, "on_event", None))])
+        ids = IdCounter()
+        memory = open_memory(config.decision.memory, window=config.decision.state_perceptions,
+                             graph=graph_sink.reader if graph_sink.writes_graph else None, sync=self.projector.sync)
+        # Building the engines and the task checks the config against the body: a config or body
+        # they refuse (unknown motor, a scripted task without its sites …) stops here, before the
+        # caller opens any file.
+        engines = build_engines(config, seed, graph_sink.reader, self.controller, ids, memory)
+        task = TaskEnvironment(config, seed, self.controller, ids, engines.understanding.from_task)
+        timers = Timers(config, decision=engines.decision is not None, extra=config.engines.extra)
         self.agent = Agent(
-            config=config, seed=seed, header=header, controller=self.controller, writer=writer,
-            projector=self.projector, graph=memory.reader, ids=IdCounter(), inputs=inputs,
-            stop=stop, pace=pace, on_step=on_step,
+            config=config, header=header, controller=self.controller, writer=writer, projector=self.projector,
+            memory=memory, engines=engines, task=task, timers=timers, rng=named_stream(seed, "controller"),
+            ids=ids, inputs=inputs, stop=stop, pace=pace, on_step=on_step,
         )
 
     @property
@@ -195,7 +126,7 @@ class Session:
 
     @property
     def flush_seconds(self) -> float:
-        """Wall time spent in the live projector (its Neo4j writes)."""
+        """Wall time spent in the graph sink's projector (its Neo4j writes and syncs)."""
         return self.projector.seconds
 
     def run(self) -> AgentStats:
@@ -207,7 +138,7 @@ class Session:
         return self.agent.ended_event()
 
     def end(self, index: int, ended: RunEnded) -> None:
-        """Feed the closing ``RunEnded`` (log index ``index``) to the memory and observers, and flush."""
+        """Feed the closing ``RunEnded`` (log index ``index``) to the graph sink and observers, and sync it."""
         self.stats.count(ended)
         self.projector.process_event(index, ended)
-        self.projector.flush()
+        self.projector.sync()

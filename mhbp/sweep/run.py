@@ -1,14 +1,22 @@
 """``mhbp sweep``: every task of a plan on Ray, logs into one folder, ``sweep.json`` kept current.
 
-Order of work: check the folder (and, with ``resume``, keep every log that is complete and has
-the task's header), write ``sweep.json`` with every task pending, start Ray, keep at most one
-task per CPU in flight, and as each task ends write its log (temporary file + rename) and the
-manifest. A failing task is one line and the others go on. Ctrl-C stops submitting, cancels the
-running tasks (their logs become ``.partial``), writes the manifest and shuts Ray down.
+Order of work: claim the folder (:func:`mhbp.outputs.claim_folder`: created if missing — its
+parent must exist, the rule of every ``-o`` — and locked for the whole sweep, so a second sweep
+into it at once, ``--resume`` or not, is refused in one line instead of rewriting the manifest
+under the first), check it (and, with ``resume``, keep every log that is complete and has the
+task's header), write ``sweep.json`` with every task pending, start Ray (at most one worker per
+CPU of this machine: more is capped, with a note), keep at most one task per CPU in flight, and as
+each task ends write its log (temporary file + rename) and the manifest. A failing task is one
+line and the others go on. Ctrl-C stops submitting, cancels the running tasks (their logs become
+``.partial``), writes the manifest and shuts Ray down.
+
+With ``graph="none"`` (``mhbp sweep --graph none``, and the learning benchmark) no task opens
+Neo4j: the workers need no server, on this machine or on any machine of a cluster.
 """
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -16,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from mhbp.errors import MhbpError
+from mhbp.outputs import claim_folder
 from mhbp.sweep.interrupt import sigint_flag
 from mhbp.sweep import manifest as mf
 from mhbp.sweep.execute import InProcessRunner, RayInfo, SweepError, TaskRunner, in_process_session, ray_session
@@ -55,6 +64,14 @@ class SweepResult:
         for task in self.manifest["tasks"]:
             out[task["status"]] = out.get(task["status"], 0) + 1
         return out
+
+
+def local_cpus() -> int:
+    """CPUs this process may run on (its affinity mask, e.g. a container's share; else the machine's)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
 
 
 def specs_for(plan: SweepPlan, indices: Sequence[int], graph: str = "live") -> list[TaskSpec]:
@@ -135,8 +152,21 @@ def run_sweep(
     if in_process and (workers != 1 or address is not None):
         raise SweepError(f"in-process tasks run one at a time here: --workers {workers}{' and --address' if address else ''} cannot apply",
                          hint="use --workers 1 without --address, or let Ray run them")
+    if address is None and not in_process and workers > local_cpus():
+        echo(f"note: --workers {workers} is more than the {local_cpus()} CPU(s) of this machine; using {local_cpus()}")
+        workers = local_cpus()
+    with claim_folder(out_dir, SweepError, what=label):
+        return _run_claimed(plan, out_dir, workers=workers, address=address, resume=resume, progress=progress,
+                            echo=echo, order=order, stop=stop, graph=graph, in_process=in_process, label=label, wall0=wall0)
+
+
+def _run_claimed(
+    plan: SweepPlan, out_dir: Path, *, workers: int, address: str | None, resume: bool, progress: bool,
+    echo: Callable[[str], None], order: Sequence[int] | None, stop: Callable[[], bool] | None, graph: str,
+    in_process: bool, label: str, wall0: float,
+) -> SweepResult:
+    """:func:`run_sweep` with the folder claimed."""
     mf.check_folder(out_dir, plan, resume)
-    out_dir.mkdir(parents=True, exist_ok=True)
     doc = mf.new_manifest(plan, workers=workers, address=address)
     entries = doc["tasks"]
     result = SweepResult(out_dir=out_dir, manifest=doc, ray=None, wall_seconds=0.0)
@@ -234,7 +264,7 @@ def run_sweep(
     echo(f"sweep: {len(entries)} task(s) in {result.wall_seconds:.1f} s wall: {summary}"
          + (f" ({len(result.reused)} kept from an earlier run)" if result.reused else ""))
     if result.interrupted:
-        raise SweepInterrupted(f"sweep interrupted: {summary}", hint=f"finish it with --resume -o {out_dir}")
+        raise SweepInterrupted(f"{label} interrupted: {summary}", hint=f"finish it with --resume -o {out_dir}")
     if result.failed:
         names = ", ".join(run_id for run_id, _ in result.failed[:5]) + (" …" if len(result.failed) > 5 else "")
         raise SweepFailed(f"{len(result.failed)} of {len(entries)} task(s) failed: {names}",

@@ -17,7 +17,7 @@ from mhbp.config import overrides
 from mhbp.config.model import RunConfig
 from mhbp.errors import ConfigError
 from mhbp.run.header import run_id_for
-from mhbp.run.options import resolve_config
+from mhbp.run.options import MAX_SEED, resolve_config
 
 MAX_TASKS = 100_000
 
@@ -96,6 +96,10 @@ def plan_sweep(
         raise ConfigError("--seeds names no seed", hint="e.g. --seeds 0-9")
     if any(isinstance(s, bool) or not isinstance(s, int) or s < 0 for s in seeds):
         raise ConfigError(f"--seeds {list(seeds)!r}: seeds are whole numbers >= 0")
+    too_large = [s for s in seeds if s > MAX_SEED]
+    if too_large:
+        raise ConfigError(f"--seeds: seed {too_large[0]} is too large: a run header holds seeds from 0 to {MAX_SEED} (2**63 - 1)",
+                          hint="use smaller seeds")
     parsed = overrides.parse_sets(sets)
     combos = list(itertools.product(*[[(key, v) for v in values] for key, values in parsed]))
     if len(seeds) * len(combos) > MAX_TASKS:

@@ -33,6 +33,7 @@ from typing import Any
 import mujoco
 
 from mhbp.errors import ViewError
+from mhbp.outputs import hidden_partial
 from recorders.events import (
     DecisionMade,
     Event,
@@ -222,8 +223,7 @@ def export_foxglove(
         raise ViewError(f"output {out} is a directory", hint="give a file name, e.g. -o view.mcap")
     if not out.parent.is_dir():
         raise ViewError(f"output folder {out.parent} does not exist", hint="create it or choose another -o")
-    partial = out.with_name(f".{out.name}.partial")
-    partial.unlink(missing_ok=True)
+    partial = hidden_partial(out)  # claimed (created and locked) by the caller, or made here; written in place
     model = resim.body.model
     context = foxglove.Context()
     writer = foxglove.open_mcap(partial, allow_overwrite=True, context=context)

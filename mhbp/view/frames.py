@@ -3,7 +3,8 @@
 Frame times are simulation times: frame ``k`` shows the instant ``from + k * speed / fps``
 (seconds), for ``k < count`` with ``count = floor((to - from) * fps / speed)`` — ``fps × seconds``
 frames at ``--speed 1``. The re-simulation is :func:`mhbp.replay.run.replay` (every event is
-checked against the log, so the motion is the recorded one) with a physics-step observer that
+checked against the log, so the motion is the recorded one; it writes no graph and needs no Neo4j)
+with a physics-step observer that
 copies ``qpos`` at the first physics step at or after each frame time. Frame 0 at ``t = 0`` is
 the body's initial pose (what the controller sets up before the first step).
 
@@ -147,8 +148,6 @@ def resimulate(
     t_to: float | None = None,
     on_frame: Callable[[int, int, np.ndarray], None] | None = None,
     on_start: Callable[[FrameClock], None] | None = None,
-    driver: Any = None,
-    database: str | None = None,
 ) -> Resim:
     """Replay the log at ``path`` and keep the frames of ``--from/--to`` at ``fps`` and ``speed``.
 
@@ -163,7 +162,7 @@ def resimulate(
     if on_start is not None:
         on_start(clock)
     sampler = FrameSampler(clock, initial_qpos(load_body(config.body.path), config), on_frame)
-    result = replay(path, driver=driver, database=database, observers=[sampler])
+    result = replay(path, observers=[sampler], memory="inproc")
     if result.difference is not None:
         d = result.difference
         raise ReplayMismatchError(

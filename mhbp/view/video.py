@@ -28,6 +28,7 @@ import numpy as np
 
 from mhbp.body.render import OffscreenRenderer
 from mhbp.errors import ViewError, did_you_mean
+from mhbp.outputs import hidden_partial
 from mhbp.view.frames import Resim, pose_data
 from mhbp.view.overlay import OverlayTrack
 
@@ -85,7 +86,7 @@ class Encoder:
             raise ViewError(f"output {self.out} is a directory", hint="give a file name, e.g. -o run.mp4")
         if not self.out.parent.is_dir():
             raise ViewError(f"output folder {self.out.parent} does not exist", hint="create it or choose another -o")
-        self.partial = self.out.with_name(f".{self.out.name}.partial")
+        self.partial = hidden_partial(self.out)  # claimed by the caller (mhbp.outputs), or made by ffmpeg; written in place
         width, height = size
         try:
             ffmpeg = imageio_ffmpeg.get_ffmpeg_exe()

@@ -109,7 +109,7 @@ def test_ctrl_c_in_process_stops_after_the_running_recording_and_resume_finishes
         child.interrupt()
         result = child.finish()
     assert result.code == 130, result.err
-    assert result.err_lines[-1].startswith("error: sweep interrupted:") and f"--resume -o {out}" in result.err_lines[-1]
+    assert result.err_lines[-1].startswith("error: benchmark interrupted:") and f"--resume -o {out}" in result.err_lines[-1]
     doc = json.loads((out / "sweep.json").read_text())
     done = [t for t in doc["tasks"] if t["status"] == "done"]
     assert 1 <= len(done) < 6 and {t["status"] for t in doc["tasks"]} <= {"done", "interrupted", "pending"}

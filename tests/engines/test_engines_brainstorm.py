@@ -8,7 +8,7 @@ import pytest
 from mhbp.body import Controller, load_body
 from mhbp.config.model import RunConfig
 from mhbp.seeding import named_stream
-from mhbp.engines.base import EngineContext, create_engine, engine_rng
+from mhbp.engines.base import EngineContext, create_engine
 from mhbp.registry import ENGINES
 from mhbp.engines.brainstorm import BrainstormEngine, combine, nudge
 from mhbp.errors import RegistryError
@@ -55,15 +55,15 @@ def test_nudge_moves_numbers_by_plus_or_minus_half_only() -> None:
 
 
 def test_registry_and_streams() -> None:
-    ctx = EngineContext(config=RunConfig(), rng=engine_rng(1, "brainstorm"), graph=None, body=None, ids=IdCounter())
+    ctx = EngineContext(config=RunConfig(), rng=named_stream(1, "brainstorm"), graph=None, body=None, ids=IdCounter())
     assert isinstance(create_engine("brainstorm", ctx), BrainstormEngine)
     assert {"babbling", "brainstorm", "understanding", "decision"} <= set(ENGINES.names())
     with pytest.raises(RegistryError, match="did you mean 'brainstorm'"):
         create_engine("brainstrom", ctx)
-    same = [engine_rng(9, "babbling").random() for _ in range(2)]
+    same = [named_stream(9, "babbling").random() for _ in range(2)]
     assert same[0] == same[1]
-    assert engine_rng(9, "babbling").random() != engine_rng(9, "brainstorm").random()
-    assert engine_rng(9, "babbling").random() != engine_rng(10, "babbling").random()
+    assert named_stream(9, "babbling").random() != named_stream(9, "brainstorm").random()
+    assert named_stream(9, "babbling").random() != named_stream(10, "babbling").random()
 
 
 @pytest.fixture()

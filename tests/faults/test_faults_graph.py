@@ -142,8 +142,9 @@ def test_a_bad_server_is_one_line_and_nothing_is_written(
     assert not tables.exists(), "the tables are not written when the graph cannot be"
 
 
-def test_replay_with_neo4j_down_is_one_line(recorded: Path) -> None:
-    line = run("replay", "-q", recorded, env={"NEO4J_URI": DEAD_NEO4J_URI}).one_error_line()
+def test_replay_with_the_neo4j_memory_and_neo4j_down_is_one_line(recorded: Path) -> None:
+    """``--memory neo4j`` reads a scratch graph, so it needs the server (the default replay does not)."""
+    line = run("replay", "-q", "--memory", "neo4j", recorded, env={"NEO4J_URI": DEAD_NEO4J_URI}).one_error_line()
     assert "no Neo4j answers at " + DEAD_NEO4J_URI in line
 
 

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.harness import neo4j_env, run
+from tests.harness import DEAD_NEO4J_URI, neo4j_env, run
 
 pytestmark = pytest.mark.mujoco  # mhbp record in child processes
 
@@ -80,7 +80,7 @@ def work(tmp_path: Path) -> Path:
 
 def _refused(work: Path, args: list[str], needles: list[str], env: dict | None = None) -> str:
     before = {p.name: p.read_bytes() for p in work.iterdir()}
-    extra = [] if "-o" in args else ["-o", "previous.mcap"]
+    extra = [] if "-o" in args else ["-o", "previous.mcap", "--force"]  # --force: replaced only by a run that ends well
     extra += [] if "--sim-seconds" in args else ["--sim-seconds", "1"]
     result = run("record", *args, *extra, "-q", cwd=work, env=env)
     line = result.one_error_line()
@@ -106,7 +106,8 @@ def test_refused_at_setup_leaves_no_partial(work: Path, case: str, neo4j_setting
 
 
 def test_neo4j_down_is_one_line_and_no_log(work: Path) -> None:
-    line = _refused(work, ["baseline"], ["no Neo4j answers at bolt://127.0.0.1:", "mhbp db start"])
+    """--graph live (the default) writes the graph, so it needs the server: one line naming it."""
+    line = _refused(work, ["baseline"], [f"no Neo4j answers at {DEAD_NEO4J_URI}", "mhbp db start"])
     assert "Connection refused" in line
 
 

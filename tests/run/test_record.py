@@ -74,7 +74,7 @@ def test_rerecording_the_same_run_starts_from_a_clean_graph(tmp_path, neo4j_driv
     config = resolve_config("baseline", sim_seconds=8)
     first = _record(config, 4, tmp_path / "a.mcap", neo4j_driver, neo4j_settings, cleanup, run_id=run_id)
     fp = graph_fingerprint(neo4j_driver, neo4j_settings.database, first.header.run_id)
-    second = _record(config, 4, tmp_path / "a.mcap", neo4j_driver, neo4j_settings, cleanup, run_id=run_id)
+    second = _record(config, 4, tmp_path / "a.mcap", neo4j_driver, neo4j_settings, cleanup, run_id=run_id, force=True)
     assert second.header.run_id == first.header.run_id
     assert graph_fingerprint(neo4j_driver, neo4j_settings.database, second.header.run_id) == fp
 
@@ -108,7 +108,7 @@ def test_a_crash_leaves_a_readable_partial_and_keeps_the_old_log(tmp_path, neo4j
 
     with pytest.raises(RuntimeError, match="injected fault"):
         record(config, 1, out=out, driver=neo4j_driver, database=neo4j_settings.database, on_step=on_step,
-               on_start=lambda header, partial: cleanup.append(header.run_id), run_id=run_id)
+               on_start=lambda header, partial: cleanup.append(header.run_id), run_id=run_id, force=True)
     assert cleanup, "the run started"
     assert out.read_bytes() == b"the previous log"
     events, status = read_events(partial_path(out))
@@ -194,7 +194,7 @@ def _no_graph_reads(config):  # noqa: ANN001, ANN202 - a run none of whose engin
                       brainstorm=dc.replace(config.brainstorm, enabled=False))
 
 
-def test_graph_after_projects_the_finished_log_and_none_leaves_no_graph(tmp_path, run_id, cleanup, neo4j_driver, neo4j_settings) -> None:
+def test_graph_after_projects_the_finished_log_and_none_leaves_the_graph_alone(tmp_path, run_id, cleanup, neo4j_driver, neo4j_settings) -> None:
     from projections.fingerprint import graph_fingerprint
     from projections.graph import GraphProjector
     from projections.project import project_events_as
@@ -207,10 +207,15 @@ def test_graph_after_projects_the_finished_log_and_none_leaves_no_graph(tmp_path
     assert after.graph == "after" and after.completed
     events, _ = read_events(after.path)
     project_events_as(neo4j_driver, db, events, run_id + "-fresh")
-    assert graph_fingerprint(neo4j_driver, db, run_id) == graph_fingerprint(neo4j_driver, db, run_id + "-fresh")
-    none = record(config, 1, out=tmp_path / "none.mcap", driver=neo4j_driver, database=db, run_id=run_id, graph="none")
+    projected = graph_fingerprint(neo4j_driver, db, run_id)
+    assert projected == graph_fingerprint(neo4j_driver, db, run_id + "-fresh")
+    position = GraphProjector(neo4j_driver, db).position(run_id)
+    assert position == len(events) - 1
+    # --graph none writes no graph, and leaves the one stored under its run id as it was (no driver is used)
+    none = record(config, 1, out=tmp_path / "none.mcap", run_id=run_id, graph="none")
     assert none.graph == "none" and none.path.read_bytes() == after.path.read_bytes()  # the graph never shapes the log
-    assert GraphProjector(neo4j_driver, db).position(run_id) is None
+    assert GraphProjector(neo4j_driver, db).position(run_id) == position
+    assert graph_fingerprint(neo4j_driver, db, run_id) == projected
 
 
 def test_graph_modes_are_checked_before_anything_runs(tmp_path) -> None:

@@ -10,6 +10,7 @@ import pytest
 
 from mhbp.run.record import record, resolve_config
 from projections.project import project_events_as
+from mhbp.run.graph_sink import graph_sink
 from mhbp.replay.run import replay, scratch_run_id
 from mhbp.replay.shipped import SEED, SHIPPED, shipped_path
 from projections.fingerprint import graph_fingerprint
@@ -58,7 +59,7 @@ def test_live_offline_and_replay_graphs_share_one_fingerprint(tmp_path, neo4j_dr
     events, _ = read_events(out)
     assert project_events_as(neo4j_driver, db, events, offline) == len(events)
     assert graph_fingerprint(neo4j_driver, db, offline) == live
-    replayed = replay(out, driver=neo4j_driver, database=db, keep_scratch=True)
+    replayed = replay(out, driver=neo4j_driver, database=db, keep_scratch=True, graph_sink=graph_sink)  # a graph on request
     assert replayed.difference is None
     assert graph_fingerprint(neo4j_driver, db, scratch) == live, "the replay built the recorded run's graph"
     assert graph_fingerprint(neo4j_driver, db, run) == live, "the recorded run's graph was not touched"

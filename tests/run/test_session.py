@@ -88,30 +88,30 @@ class _CountingReader:
         return getattr(self.inner, attr)
 
 
-def test_a_memory_factory_replaces_the_graph_memory_in_record_and_replay(tmp_path, neo4j_driver, neo4j_settings, cleanup, run_id) -> None:
+def test_a_graph_sink_factory_replaces_the_default_sink_in_record_and_replay(tmp_path, neo4j_driver, neo4j_settings, cleanup, run_id) -> None:
     import dataclasses
 
-    from mhbp.run.session import graph_memory
+    from mhbp.run.graph_sink import graph_sink
 
     made: list[tuple[str, str | None, _CountingReader]] = []
 
     def counting(driver, database, rid, *, key=None):
-        memory = graph_memory(driver, database, rid, key=key)
-        reader = _CountingReader(memory.reader)
+        sink = graph_sink(driver, database, rid, key=key)
+        reader = _CountingReader(sink.reader)
         made.append((rid, key, reader))
-        return dataclasses.replace(memory, reader=reader)
+        return dataclasses.replace(sink, reader=reader)
 
     # the neo4j episode memory, so the engines read the graph through the factory's reader
     config = resolve_config("experiment-08", sim_seconds=3, tutor="scripted", memory="neo4j")
     db = neo4j_settings.database
     plain, counted = tmp_path / "plain.mcap", tmp_path / "counted.mcap"
     record(config, 5, out=plain, driver=neo4j_driver, database=db, run_id=run_id, handle_sigint=False)
-    record(config, 5, out=counted, driver=neo4j_driver, database=db, run_id=run_id, handle_sigint=False, memory=counting)
+    record(config, 5, out=counted, driver=neo4j_driver, database=db, run_id=run_id, handle_sigint=False, graph_sink=counting)
     cleanup.append(run_id)
     assert counted.read_bytes() == plain.read_bytes()
     assert [(rid, key) for rid, key, _ in made] == [(run_id, None)]
     assert made[0][2].calls, "the engines read the run's memory through the factory's reader"
-    result = replay(counted, driver=neo4j_driver, database=db, memory=counting, backend="neo4j")
+    result = replay(counted, driver=neo4j_driver, database=db, graph_sink=counting, memory="neo4j")
     assert result.ok
     assert made[1][0] == run_id and made[1][1].startswith(f"replay-{run_id}-p")
     assert made[1][2].calls == made[0][2].calls, "the replay asks the same questions"

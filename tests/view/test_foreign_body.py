@@ -13,7 +13,6 @@ from mhbp.view.foxglove import export_foxglove
 from mhbp.view.frames import resimulate
 from mhbp.view.scene import frame_names
 from mhbp.view.video import render_video
-from projections.fingerprint import graph_drop
 from tests.view.foxglove_read import read_messages
 from tests.view.test_video import decode
 
@@ -23,16 +22,15 @@ HUMANOID = Path(gymnasium.__file__).parent / "envs" / "mujoco" / "assets" / "hum
 
 
 @pytest.fixture(scope="module")
-def humanoid_log(tmp_path_factory, neo4j_driver, neo4j_settings) -> Path:
+def humanoid_log(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("humanoid") / "humanoid.mcap"
     config = resolve_config("baseline", sim_seconds=2, tutor="none", body=str(HUMANOID))
-    result = record(config, 2, out=out, driver=neo4j_driver, database=neo4j_settings.database, handle_sigint=False)
-    graph_drop(neo4j_driver, neo4j_settings.database, result.header.run_id)
+    record(config, 2, out=out, handle_sigint=False, graph="none")
     return out
 
 
-def test_gymnasium_humanoid_renders_and_exports(humanoid_log, tmp_path, neo4j_driver, neo4j_settings) -> None:
-    resim = resimulate(humanoid_log, fps=30, driver=neo4j_driver, database=neo4j_settings.database)
+def test_gymnasium_humanoid_renders_and_exports(humanoid_log, tmp_path) -> None:
+    resim = resimulate(humanoid_log, fps=30)
     assert resim.header.body_name == "humanoid" and resim.frames == 60
     assert np.abs(resim.qpos[-1] - resim.qpos[0]).max() > 0.01  # it moved (and fell) during the run
 

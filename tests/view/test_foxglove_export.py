@@ -27,9 +27,9 @@ SECONDS = 4.0
 
 
 @pytest.fixture(scope="module")
-def exp09(neo4j_driver, neo4j_settings):
+def exp09():
     """Experiment 9's first 4 s (painless rewards, two decision cycles) re-simulated at 30 Hz."""
-    return resimulate(LOGS_DIR / "experiment-09.mcap", fps=30, t_to=SECONDS, driver=neo4j_driver, database=neo4j_settings.database)
+    return resimulate(LOGS_DIR / "experiment-09.mcap", fps=30, t_to=SECONDS)
 
 
 @pytest.fixture(scope="module")
@@ -108,11 +108,11 @@ def test_events_are_on_their_own_topics(exp09, exported) -> None:
     assert lines[0].startswith(f"run {exp09.header.run_id}")
 
 
-def test_export_needs_30_hz_and_leaves_no_file_when_it_fails(neo4j_driver, neo4j_settings, tmp_path: Path) -> None:
-    slow = resimulate(LOGS_DIR / "baseline.mcap", fps=10, t_to=1, driver=neo4j_driver, database=neo4j_settings.database)
+def test_export_needs_30_hz_and_leaves_no_file_when_it_fails(tmp_path: Path) -> None:
+    slow = resimulate(LOGS_DIR / "baseline.mcap", fps=10, t_to=1)
     with pytest.raises(ViewError, match="below 30"):
         export_foxglove(slow, tmp_path / "slow.mcap")
-    fast = resimulate(LOGS_DIR / "baseline.mcap", fps=30, t_to=1, driver=neo4j_driver, database=neo4j_settings.database)
+    fast = resimulate(LOGS_DIR / "baseline.mcap", fps=30, t_to=1)
 
     def boom(k: int) -> None:
         if k == 3:
@@ -123,7 +123,6 @@ def test_export_needs_30_hz_and_leaves_no_file_when_it_fails(neo4j_driver, neo4j
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.neo4j  # exporting an experiment by name connects to Neo4j (the replay of its shipped log)
 def test_cli_export(tmp_path: Path) -> None:
     out = tmp_path / "b.mcap"
     result = invoke("export", "foxglove", "baseline", "-o", out, "--to", "1", "-q")
@@ -134,12 +133,12 @@ def test_cli_export(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-def test_every_shipped_log_exports(neo4j_driver, neo4j_settings, tmp_path: Path) -> None:
+def test_every_shipped_log_exports(tmp_path: Path) -> None:
     """Each shipped log re-simulates (its first second) and exports transforms of every body."""
     from mhbp.replay.shipped import SHIPPED, shipped_path
 
     for name in SHIPPED:
-        resim = resimulate(shipped_path(name), fps=30, t_to=1, driver=neo4j_driver, database=neo4j_settings.database)
+        resim = resimulate(shipped_path(name), fps=30, t_to=1)
         out = tmp_path / f"{name}.mcap"
         export_foxglove(resim, out)
         _, decoded = read_messages(out)

@@ -27,9 +27,9 @@ def decode(path: Path) -> np.ndarray:
 
 
 @pytest.fixture(scope="module")
-def exp10(neo4j_driver, neo4j_settings):
+def exp10():
     """Experiment 10 (only the right arm moves) re-simulated for its first 10 s at 10 frames per second."""
-    return resimulate(LOGS_DIR / "experiment-10.mcap", fps=10, t_to=10, driver=neo4j_driver, database=neo4j_settings.database)
+    return resimulate(LOGS_DIR / "experiment-10.mcap", fps=10, t_to=10)
 
 
 @pytest.fixture(scope="module")
@@ -89,7 +89,6 @@ def test_gif_preview(exp10, tmp_path) -> None:
     assert decode(out).shape[0] == 100
 
 
-@pytest.mark.neo4j  # rendering replays the log, against the graph
 def test_cli_renders_a_shipped_log_by_experiment_name(tmp_path) -> None:
     out = tmp_path / "baseline.mp4"
     result = invoke("render", "baseline", "-o", out, "--to", "1.5", "--size", "64x48", "--speed", "0.5", "-q")
@@ -110,12 +109,13 @@ def test_cli_bad_input_is_one_line_and_no_file(tmp_path, args: list[str], needle
     assert list(tmp_path.iterdir()) == []
 
 
-def test_ctrl_c_during_a_render_leaves_no_file(tmp_path, neo4j_env) -> None:
+def test_ctrl_c_during_a_render_leaves_no_file(tmp_path) -> None:
     """A real SIGINT to a running 'mhbp render' while ffmpeg writes: exit 130, nothing left behind."""
     out = tmp_path / "long.mp4"
     partial = tmp_path / ".long.mp4.partial"
-    with spawn("render", "experiment-10", "-o", out, "--size", "64x48", "-q", env=neo4j_env) as child:
-        child.wait_for(partial.exists, "partial video")  # the encoder has started writing
+    with spawn("render", "experiment-10", "-o", out, "--size", "64x48", "-q") as child:
+        # the output is claimed (an empty partial) from the start; bytes in it: the encoder has started writing
+        child.wait_for(lambda: partial.exists() and partial.stat().st_size > 0, "partial video")
         child.interrupt()
         result = child.finish()
     assert result.code == 130, result.err
