@@ -309,3 +309,11 @@ def test_one_registry() -> None:
             if isinstance(node, ast.Attribute) and node.attr == "entry_points":
                 bad.append(f"{path.relative_to(ROOT)}:{node.lineno}: reads entry points")
     assert not bad, "registries outside mhbp/registry.py:\n" + "\n".join(bad)
+
+
+def test_engines_never_import_the_graph_layer() -> None:
+    """Engines read only their episode memory (``EngineContext.memory``): no module in ``mhbp/engines/``
+    imports ``mhbp.graphdb`` except the Neo4j backend of that memory, ``mhbp/engines/memory/neo4j.py``."""
+    bad = imports_between("mhbp.engines", "mhbp.graphdb", allowed=("mhbp.engines.memory.neo4j",))
+    assert not bad, "engine modules import the graph layer:\n" + "\n".join(bad)
+

@@ -152,3 +152,15 @@ def test_graph_commands_on_a_run_that_is_not_there(graph_env, run_id: str) -> No
     for command in ("stats", "fingerprint"):
         line = run("graph", command, run_id, env=graph_env).one_error_line()
         assert f"run {run_id!r} is not in the graph" in line
+
+
+@pytest.mark.parametrize("command", ["stats", "fingerprint", "drop"])
+def test_graph_commands_never_start_a_stopped_local_server(tmp_path: Path, command: str) -> None:
+    """Without NEO4J_URI the graph commands use the local server of 'mhbp db'; a stopped one is said to
+    be stopped in one line (how to start it), not started behind the user's back and left running."""
+    home = tmp_path / "data"
+    result = run("graph", command, "some-run", env={"NEO4J_URI": "", "XDG_DATA_HOME": str(home)})
+    line = result.one_error_line()
+    assert "the local Neo4j is not running" in line and "mhbp db start" in line, line
+    status = run("db", "status", env={"NEO4J_URI": "", "XDG_DATA_HOME": str(home)})
+    assert "stopped" in status.output and not (home / "mhbp" / "neo4j" / "data").exists(), status.output

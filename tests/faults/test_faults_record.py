@@ -55,6 +55,7 @@ BEFORE_NEO4J = {
     "negative sim seconds": (["baseline", "--sim-seconds", "-1"], ["--sim-seconds -1.0"]),
     "nan sim seconds": (["baseline", "--sim-seconds", "nan"], ["--sim-seconds nan"]),
     "negative seed": (["baseline", "--seed", "-1"], ["--seed -1"]),
+    "seed too large for the header": (["baseline", "--seed", str(10**23)], [f"--seed {10**23} is too large", "2**63 - 1"]),
     "missing body": (["baseline", "--body", "nope.xml"], ["body 'nope.xml' not found"]),
     "body that is not MJCF": (["baseline", "--body", "broken.xml"], ["MJCF file broken.xml cannot be loaded", "XML"]),
     "body with no motor": (["baseline", "--body", "inert.xml"], ["inert.xml", "nothing the controller can drive"]),

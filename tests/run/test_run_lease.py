@@ -62,3 +62,25 @@ def test_a_killed_recorders_lease_is_taken_over(tmp_path, run_id, cleanup, neo4j
     after = run("record", "baseline", "--sim-seconds", "1", "-q", "-o", tmp_path / "next.mcap", "--run-id", run_id, env=env)
     assert after.code == 0, after.err
     assert read_events(tmp_path / "next.mcap")[1].complete
+
+
+def test_graph_drop_is_refused_while_the_run_is_recorded(tmp_path, run_id, cleanup, neo4j_env) -> None:
+    """``mhbp graph drop RUN`` during RUN's live recording would leave a graph that does not match its
+    log: refused in one line naming the recorder, the graph kept; after the recording it drops."""
+    cleanup.append(run_id)
+    env = {**neo4j_env, "XDG_DATA_HOME": str(tmp_path / "data")}
+    out = tmp_path / "live.mcap"
+    with spawn("record", *ROLES["a"], "-o", out, "--run-id", run_id, env=env) as recording:
+        recording.wait_for(lambda: _started(Path(str(out) + ".partial")), "the recording's first chunk")
+        refused = run("graph", "drop", run_id, env=env)
+        stats = run("graph", "stats", run_id, env=env)
+        assert recording.proc.poll() is None, "the recording is not disturbed"
+        recording.interrupt()
+        done = recording.finish()
+    line = refused.one_error_line()
+    assert line.startswith(f"error: run '{run_id}' is being recorded by process {recording.proc.pid}"), line
+    assert "then drop its graph" in line
+    assert stats.code == 0 and ":Run" in stats.out, stats.err  # the graph is still there
+    assert done.code == 130, done.err
+    dropped = run("graph", "drop", run_id, env=env)
+    assert dropped.code == 0 and dropped.out.startswith("deleted "), dropped.err

@@ -84,3 +84,41 @@ def test_record_takes_one_value_per_key() -> None:
     assert overrides.parse_sets(['micro_actions.out_motors=["RArmShx", "RArmElx"]'], many=False) == [
         ("micro_actions.out_motors", [("RArmShx", "RArmElx")])
     ]
+
+
+def test_a_seed_too_large_for_the_run_header_is_refused_up_front(tmp_path) -> None:
+    """A run header holds 64-bit signed integers: a larger seed is refused before any task starts
+    (it used to be accepted and to fail in every task)."""
+    with pytest.raises(ConfigError, match=r"seed 100000000000000000000000 is too large.*2\*\*63 - 1"):
+        plan_sweep("baseline", [10**23])
+    assert plan_sweep("baseline", [2**63 - 1], sim_seconds=1).tasks[0].seed == 2**63 - 1
+    out = tmp_path / "sweep"
+    proc = run("sweep", "baseline", "--seeds", f"0,{10**23}", "--sim-seconds", "1", "-o", out)
+    assert "is too large" in proc.one_error_line() and proc.code == 2
+    assert not out.exists()
+
+
+def test_the_output_folder_s_parent_must_exist_as_for_record(tmp_path) -> None:
+    """One rule for every -o (mhbp.outputs): the folder a sweep writes is created, its parent never is."""
+    out = tmp_path / "no" / "such" / "sweep"
+    proc = run("sweep", "baseline", "--seeds", "0", "--sim-seconds", "1", "--graph", "none", "-o", out)
+    line = proc.one_error_line()
+    assert f"-o folder {out.parent} does not exist" in line, line
+    assert list(tmp_path.iterdir()) == []
+    recorded = run("record", "baseline", "--sim-seconds", "1", "--graph", "none", "-q", "-o", out.parent / "x.mcap")
+    assert f"output folder {out.parent} does not exist" in recorded.one_error_line()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_workers_beyond_the_cpu_count_are_capped_with_a_note(tmp_path) -> None:
+    """Capped before anything starts: a sweep whose every task is already done needs no Ray at all."""
+    from mhbp.sweep.run import local_cpus, run_sweep
+
+    plan = plan_sweep("baseline", [0], sim_seconds=1)
+    first = run_sweep(plan, tmp_path / "s", workers=1, in_process=True, graph="none", progress=False, echo=lambda _: None)
+    assert first.recorded == [plan.tasks[0].run_id]
+    lines: list[str] = []
+    again = run_sweep(plan, tmp_path / "s", workers=1000, resume=True, graph="none", progress=False, echo=lines.append)
+    assert again.reused == [plan.tasks[0].run_id]
+    assert lines[0] == f"note: --workers 1000 is more than the {local_cpus()} CPU(s) of this machine; using {local_cpus()}"
+    assert again.manifest["workers"] == local_cpus()
