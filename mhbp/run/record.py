@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import errno
 import math
-import os
 import signal
 import threading
 import time
