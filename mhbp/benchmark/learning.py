@@ -5,8 +5,10 @@ The runs are sweep tasks (:mod:`mhbp.sweep`): one after another in this process 
 on a local Ray with more (the same bytes either way), each log named by its run id next to
 ``sweep.json``; ``resume`` keeps every complete log whose header is the task's. Each run builds
 no Neo4j graph (``--graph none``: the agents decide from the in-process memory; ``mhbp project``
-builds a graph from any log later). The three outputs are computed from the logs alone, all of
-them before the first is written, so the same logs give the same files.
+builds a graph from any log later), so a benchmark needs no Neo4j server at all. The folder is
+claimed for the whole benchmark (:func:`mhbp.outputs.claim_folder`: a second one into it at once
+is refused). The three outputs are computed from the logs alone, all of them before the first is
+written, so the same logs give the same files.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from mhbp.benchmark.plan import OUTPUTS, BenchmarkPlan, check_folder, clear_fold
 from mhbp.benchmark.plot import curves_png
 from mhbp.benchmark.table import summary_markdown
 from mhbp.errors import LogError
+from mhbp.outputs import claim_folder
 from mhbp.sweep import manifest as mf
 from mhbp.sweep.run import SweepResult, run_sweep
 from mhbp.tasks.measure import episode_scores
@@ -107,15 +110,17 @@ def run_benchmark(
     start = time.perf_counter()
     out_dir = Path(out_dir)
     check_folder(out_dir, resume=resume, force=force)
-    if force:
-        clear_folder(out_dir)
-    sweep = run_sweep(plan.sweep, out_dir, workers=workers, resume=resume, progress=progress, echo=echo,
-                      stop=stop, graph="none", in_process=workers == 1, label="benchmark")
-    summaries = summarise_folder(plan, out_dir, progress=progress)
-    files = []
-    for name, data in outputs(plan, summaries).items():
-        mf.write_atomic(out_dir / name, data)
-        files.append(out_dir / name)
+    with claim_folder(out_dir, LogError, what="benchmark"):
+        check_folder(out_dir, resume=resume, force=force)  # again, now that no other benchmark can change it
+        if force:
+            clear_folder(out_dir)
+        sweep = run_sweep(plan.sweep, out_dir, workers=workers, resume=resume, progress=progress, echo=echo,
+                          stop=stop, graph="none", in_process=workers == 1, label="benchmark", folder_claimed=True)
+        summaries = summarise_folder(plan, out_dir, progress=progress)
+        files = []
+        for name, data in outputs(plan, summaries).items():
+            mf.write_atomic(out_dir / name, data)
+            files.append(out_dir / name)
     return BenchmarkResult(out_dir=out_dir, sweep=sweep, summaries=summaries, files=files,
                            wall_seconds=time.perf_counter() - start)
 

@@ -22,15 +22,16 @@ _RUN = typer.Argument(..., help="The run id (as shown by 'mhbp log info LOG' or 
                       show_default=False)
 
 
-def open_graph():  # noqa: ANN202 - (neo4j.Driver, database), imported lazily
+def open_graph(start_local: bool = True):  # noqa: ANN202 - (neo4j.Driver, database), imported lazily
     """A driver to the configured Neo4j and its database name (the caller closes the driver).
 
-    A stopped local server is said to be stopped (one line, how to start it), never started
-    behind the user's back and left running: looking at a graph is not a reason to start a JVM."""
+    ``start_local`` starts a stopped local server (``mhbp project``, which writes the graph); the
+    ``mhbp graph`` commands pass False: a stopped local server is said to be stopped (one line, how
+    to start it), never started behind the user's back and left running to look at a graph."""
     # deferred: command body; 'mhbp --help' stays fast
     from mhbp.graphdb.connect import open_driver, resolve_settings
 
-    settings = resolve_settings(start_local=False)
+    settings = resolve_settings(start_local=start_local)
     return open_driver(settings), settings.database
 
 
@@ -66,7 +67,7 @@ def fingerprint(run: str = _RUN) -> None:
     # deferred: command body; 'mhbp --help' stays fast
     from projections.fingerprint import graph_fingerprint, graph_stats
 
-    driver, database = open_graph()
+    driver, database = open_graph(start_local=False)
     try:
         labels, _ = graph_stats(driver, database, run)
         if not labels:
@@ -80,7 +81,7 @@ def fingerprint(run: str = _RUN) -> None:
 @one_line_errors
 def stats(run: str = _RUN) -> None:
     """Count one run's nodes per label and relationships per type."""
-    driver, database = open_graph()
+    driver, database = open_graph(start_local=False)
     try:
         # deferred: command body; 'mhbp --help' stays fast
         from projections.fingerprint import graph_stats
@@ -105,7 +106,7 @@ def drop(run: str = _RUN) -> None:
     from mhbp.run.lease import RunLease
     from projections.fingerprint import graph_drop
 
-    driver, database = open_graph()
+    driver, database = open_graph(start_local=False)
     try:
         lease = RunLease(driver, database, run, hint="wait for that recording to end (or stop it), then drop its graph")
         lease.acquire()

@@ -19,6 +19,7 @@ from __future__ import annotations
 import os
 import time
 from collections.abc import Callable, Sequence
+from contextlib import nullcontext
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -136,6 +137,7 @@ def run_sweep(
     graph: str = "live",
     in_process: bool = False,
     label: str = "sweep",
+    folder_claimed: bool = False,
 ) -> SweepResult:
     """Run ``plan`` into ``out_dir``; see the module docstring.
 
@@ -143,7 +145,8 @@ def run_sweep(
     polled like Ctrl-C (tests use it to interrupt a sweep). ``graph`` is each task's
     ``mhbp record --graph`` (the logs are the same whichever). ``in_process`` runs the tasks one
     after another in this process instead of on Ray (``workers`` must be 1; same logs);
-    ``label`` names the progress bar. Raises :class:`SweepFailed` when a task failed and
+    ``label`` names the progress bar and its messages; ``folder_claimed`` says the caller holds the
+    folder's claim already (the learning benchmark, for the whole of its run). Raises :class:`SweepFailed` when a task failed and
     :class:`SweepInterrupted` when stopped, after the manifest is written."""
     wall0 = time.perf_counter()
     out_dir = Path(out_dir)
@@ -155,7 +158,7 @@ def run_sweep(
     if address is None and not in_process and workers > local_cpus():
         echo(f"note: --workers {workers} is more than the {local_cpus()} CPU(s) of this machine; using {local_cpus()}")
         workers = local_cpus()
-    with claim_folder(out_dir, SweepError, what=label):
+    with nullcontext() if folder_claimed else claim_folder(out_dir, SweepError, what=label):
         return _run_claimed(plan, out_dir, workers=workers, address=address, resume=resume, progress=progress,
                             echo=echo, order=order, stop=stop, graph=graph, in_process=in_process, label=label, wall0=wall0)
 

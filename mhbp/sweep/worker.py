@@ -2,8 +2,9 @@
 
 The worker needs no filesystem shared with the client: the log comes back as the task's return
 value and the client writes it. The recording is exactly ``mhbp record`` of the task's config and
-seed (same function, same settings resolution for Neo4j: ``NEO4J_*`` or the local server's state
-file of the machine the worker runs on), so its bytes equal a single run's.
+seed (same function; with ``--graph live|after`` the same settings resolution for Neo4j: ``NEO4J_*``
+or the local server's state file of the machine the worker runs on; with ``--graph none`` no Neo4j
+at all), so its bytes equal a single run's.
 """
 
 from __future__ import annotations
