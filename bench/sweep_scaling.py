@@ -76,6 +76,7 @@ def main() -> None:
         "ray_2_workers_seconds": round(walls[2], 2),
         "ray_start_seconds": [round(starts[1], 2), round(starts[2], 2)],
         "speedup_2_workers": round(walls[1] / walls[2], 3),
+        "speedup_2_workers_without_start": round((walls[1] - starts[1]) / (walls[2] - starts[2]), 3),
         "speedup_2_workers_vs_in_process": round(in_process / walls[2], 3),
         "ray_overhead_1_worker": round(walls[1] / in_process - 1, 4),
         "ray_overhead_1_worker_without_start": round((walls[1] - starts[1]) / in_process - 1, 4),
