@@ -126,10 +126,25 @@ class OutputClaim:
     fd: int
     keep: bool = False
     """Leave the temporary file on release (set once a log has started)."""
+    force: bool = False
+    error: type[MhbpError] = MhbpError
     committed: bool = field(default=False, init=False)
 
     def commit(self) -> Path:
-        """Rename the finished temporary file over :attr:`path` (the lock is still held)."""
+        """Rename the finished temporary file over :attr:`path` (the lock is still held).
+
+        What appeared at :attr:`path` during the run is checked again: a special file, or a file
+        when not :attr:`force`, is not replaced — the finished output stays under :attr:`partial`
+        (kept) and ``error`` says so in one line."""
+        try:
+            mode = os.stat(self.path).st_mode
+        except FileNotFoundError:
+            mode = None
+        if mode is not None and (_kind(mode) is not None or not self.force):
+            self.keep = True
+            what = _kind(mode) or "a file"
+            raise self.error(f"{what} appeared at {self.path} during the run: it is left as it is, and the finished "
+                             f"output is kept as {self.partial}", hint=f"move {self.partial} where you want it")
         os.replace(self.partial, self.path)
         self.committed = True
         return self.path
@@ -259,7 +274,7 @@ def claim_output(
                         hint="wait for that run to end, or choose another -o") from None
         except OSError as exc:
             raise error(f"cannot claim output {out}: {exc.strerror or exc}", hint="choose another -o") from None
-        return OutputClaim(out=out, path=path, partial=partial, fd=fd)
+        return OutputClaim(out=out, path=path, partial=partial, fd=fd, force=force, error=error)
     raise error(f"output {out}: its temporary file {partial} keeps changing under another run", hint="try again")
 
 

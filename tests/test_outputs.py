@@ -135,3 +135,21 @@ def test_a_folder_claim_creates_the_folder_and_excludes_a_second(tmp_path: Path)
     with pytest.raises(MhbpError, match="is a file, not a folder"):
         claim_folder(tmp_path / "file")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file", "sweep"] and not list(folder.iterdir())
+
+
+def test_what_appears_at_the_output_during_the_run_is_not_replaced(tmp_path: Path) -> None:
+    out = tmp_path / "run.mcap"
+    claim = claim_output(out)
+    claim.partial.write_bytes(b"the finished log")
+    out.write_bytes(b"someone else's file")  # written while the run ran
+    with pytest.raises(MhbpError, match="appeared at .* during the run") as caught:
+        claim.commit()
+    claim.release()
+    assert str(claim.partial) in str(caught.value)
+    assert out.read_bytes() == b"someone else's file" and claim.partial.read_bytes() == b"the finished log"
+    forced = claim_output(tmp_path / "other.mcap", force=True)
+    os.mkfifo(tmp_path / "other.mcap")
+    with pytest.raises(MhbpError, match="a FIFO .* appeared"):
+        forced.commit()  # not even --force replaces a special file
+    forced.release()
+    assert stat.S_ISFIFO(os.lstat(tmp_path / "other.mcap").st_mode)
