@@ -20,7 +20,7 @@ mkdir -p "$out"
 rm -rf "$out/tables" "$out/report"
 
 echo "== 1/4 record: $experiment, $seconds simulated seconds, scripted tutor, seed 0" >&2
-"$mhbp" record "$experiment" --seed 0 --sim-seconds "$seconds" --tutor scripted -o "$out/$experiment.mcap"
+"$mhbp" record "$experiment" --seed 0 --sim-seconds "$seconds" --tutor scripted -o "$out/$experiment.mcap" --force  # a re-run replaces it
 
 echo "== 2/4 project: the log into the Neo4j graph (already built live: nothing to redo) and Parquet tables" >&2
 "$mhbp" project "$out/$experiment.mcap" --tables "$out/tables"
