@@ -142,8 +142,9 @@ def test_a_bad_server_is_one_line_and_nothing_is_written(
     assert not tables.exists(), "the tables are not written when the graph cannot be"
 
 
-def test_replay_with_neo4j_down_is_one_line(recorded: Path) -> None:
-    line = run("replay", "-q", recorded, env={"NEO4J_URI": DEAD_NEO4J_URI}).one_error_line()
+def test_replay_with_the_neo4j_memory_and_neo4j_down_is_one_line(recorded: Path) -> None:
+    """``--memory neo4j`` reads a scratch graph, so it needs the server (the default replay does not)."""
+    line = run("replay", "-q", "--memory", "neo4j", recorded, env={"NEO4J_URI": DEAD_NEO4J_URI}).one_error_line()
     assert "no Neo4j answers at " + DEAD_NEO4J_URI in line
 
 
@@ -151,3 +152,15 @@ def test_graph_commands_on_a_run_that_is_not_there(graph_env, run_id: str) -> No
     for command in ("stats", "fingerprint"):
         line = run("graph", command, run_id, env=graph_env).one_error_line()
         assert f"run {run_id!r} is not in the graph" in line
+
+
+@pytest.mark.parametrize("command", ["stats", "fingerprint", "drop"])
+def test_graph_commands_never_start_a_stopped_local_server(tmp_path: Path, command: str) -> None:
+    """Without NEO4J_URI the graph commands use the local server of 'mhbp db'; a stopped one is said to
+    be stopped in one line (how to start it), not started behind the user's back and left running."""
+    home = tmp_path / "data"
+    result = run("graph", command, "some-run", env={"NEO4J_URI": "", "XDG_DATA_HOME": str(home)})
+    line = result.one_error_line()
+    assert "the local Neo4j is not running" in line and "mhbp db start" in line, line
+    status = run("db", "status", env={"NEO4J_URI": "", "XDG_DATA_HOME": str(home)})
+    assert "stopped" in status.output and not (home / "mhbp" / "neo4j" / "data").exists(), status.output
