@@ -45,6 +45,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from mhbp.errors import MhbpError
+from mhbp.paths import special_kind
 
 __all__ = ["FolderClaim", "OutputClaim", "check_parent", "claim_folder", "claim_output", "hidden_partial", "log_partial"]
 
@@ -57,22 +58,6 @@ def log_partial(out: Path) -> Path:
 def hidden_partial(out: Path) -> Path:
     """Where a video or an export is written until it is complete: the hidden ``.NAME.partial``."""
     return out.with_name(f".{out.name}.partial")
-
-
-_KINDS = (
-    (stat.S_ISDIR, "a directory"),
-    (stat.S_ISFIFO, "a FIFO (named pipe)"),
-    (stat.S_ISSOCK, "a socket"),
-    (stat.S_ISCHR, "a character device"),
-    (stat.S_ISBLK, "a block device"),
-)
-
-
-def _kind(mode: int) -> str | None:
-    """What a file of ``mode`` is when it is not a regular file (None for a regular file)."""
-    if stat.S_ISREG(mode):
-        return None
-    return next((name for test, name in _KINDS if test(mode)), "not a regular file")
 
 
 def check_parent(path: Path, error: type[MhbpError] = MhbpError, *, option: str = "output") -> None:
@@ -100,7 +85,7 @@ def resolve(out: Path, error: type[MhbpError] = MhbpError, *, example: str = "ru
     except OSError as exc:
         raise error(f"output {out} cannot be examined: {exc.strerror or exc}", hint="choose another -o") from None
     if mode is not None:
-        kind = _kind(mode)
+        kind = special_kind(mode)
         if kind is not None:
             via = f" (a symlink to {target})" if target != out else ""
             if stat.S_ISDIR(mode):
@@ -140,9 +125,9 @@ class OutputClaim:
             mode = os.stat(self.path).st_mode
         except FileNotFoundError:
             mode = None
-        if mode is not None and (_kind(mode) is not None or not self.force):
+        if mode is not None and (special_kind(mode) is not None or not self.force):
             self.keep = True
-            what = _kind(mode) or "a file"
+            what = special_kind(mode) or "a file"
             raise self.error(f"{what} appeared at {self.path} during the run: it is left as it is, and the finished "
                              f"output is kept as {self.partial}", hint=f"move {self.partial} where you want it")
         os.replace(self.partial, self.path)

@@ -65,15 +65,28 @@ def data_home() -> Path:
     return Path(base) / "mhbp"
 
 
+_SPECIAL = (
+    (stat.S_ISDIR, "a directory"),
+    (stat.S_ISFIFO, "a FIFO (named pipe)"),
+    (stat.S_ISSOCK, "a socket"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+)
+
+
+def special_kind(mode: int) -> str | None:
+    """What a file of ``mode`` (``st_mode``) is in words when it is not a regular file ("a directory",
+    "a FIFO (named pipe)", "a character device" …); None for a regular file."""
+    if stat.S_ISREG(mode):
+        return None
+    return next((name for test, name in _SPECIAL if test(mode)), "not a regular file")
+
+
 def file_kind(path: Path) -> str | None:
-    """What is at ``path`` in words ("a directory", "a FIFO", "a character device" …), following
-    symlinks; ``"a regular file"`` for a file, None when nothing is there (or it cannot be looked at)."""
+    """What is at ``path`` in words, following symlinks: ``"a regular file"``, or :func:`special_kind`'s
+    words; None when nothing is there (or it cannot be looked at)."""
     try:
         mode = Path(path).stat().st_mode
     except OSError:
         return None
-    for test, words in ((stat.S_ISREG, "a regular file"), (stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
-                        (stat.S_ISSOCK, "a socket"), (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device")):
-        if test(mode):
-            return words
-    return "not a regular file"
+    return special_kind(mode) or "a regular file"
