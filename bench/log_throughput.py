@@ -21,13 +21,15 @@ The writer against the plain mcap writer, on the same events held in memory (gen
   payload bytes (encoded beforehand) on one channel per kind;
 
 ``write_ratio_to_plain_mcap`` = plain mcap wall ÷ LogWriter wall (1.0 = as fast; target ≥ 0.8), and
-the same ratio with the encoding time (measured alone) taken out of the LogWriter's.
+the same ratio with the JSON encoding the writer does (msgspec's, measured alone: the bounds checks
+stay in) taken out of the LogWriter's. The machine's load average is printed beside the figures.
 Files go to a temporary folder, removed at the end.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import tempfile
 import time
@@ -36,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from tests.factories.samples import sample_header, sample_run
+from recorders._codec import encode_fields
 from recorders.events import RunEnded, encode
 from recorders.reader import open_log, read_events
 from recorders.writer import LogWriter
@@ -73,8 +76,9 @@ def _log_writer(events: list, path: Path) -> int:
 
 
 def _encode_all(events: list) -> int:
+    """The JSON encoding alone, as the writer does it (msgspec; the writer checks the bounds itself)."""
     for event in events:
-        encode(event)
+        encode_fields(event)
     return len(events)
 
 
@@ -159,10 +163,12 @@ def main() -> None:
     )
     ratio = mw["plain_mcap"] / mw["logwriter"]
     ratio_codec_free = mw["plain_mcap"] / max(1e-9, mw["logwriter"] - mw["encode_only"])
-    print(f"same {len(events)} events in memory: LogWriter {mw['logwriter']:.3f} s ({size} B), encoding alone "
+    print(f"same {len(events)} events in memory: LogWriter {mw['logwriter']:.3f} s ({size} B), JSON encoding alone "
           f"{mw['encode_only']:.3f} s, plain mcap writer {mw['plain_mcap']:.3f} s ({plain_size} B)")
     ratio_cpu = mc["plain_mcap"] / mc["logwriter"]
+    load = os.getloadavg()
     print(f"write ratio to plain mcap: {ratio:.2f} wall, {ratio_cpu:.2f} CPU (encoding taken out: {ratio_codec_free:.2f} wall); target >= 0.8")
+    print(f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} on {os.cpu_count()} CPUs")
     if args.json:
         import json
 
@@ -174,6 +180,7 @@ def main() -> None:
             "write_ratio_to_plain_mcap_without_encoding": round(ratio_codec_free, 3),
             "write_ratio_to_plain_mcap_cpu": round(ratio_cpu, 3),
             "write_events_per_s": round(counts["record"] / mw["record"]),
+            "load_average_1m": round(load[0], 2),
             "read_typed_events_per_s": round(counts["read"] / mw["read"]),
         }, sort_keys=True))
 

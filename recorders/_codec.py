@@ -35,9 +35,24 @@ _RISKY = (b"0" * 19, b"e000", b"E000", b"e+000", b"E+000")
 the int64 range), or a positive three-digit exponent (how a literal reads as infinity: ``1e999``)."""
 
 
+ENCODER = _ENCODER
+"""The encoder of :func:`encode_fields` (the log writer encodes into its chunk with ``encode_into``)."""
+
+
 def encode_fields(event: Any) -> bytes:
     """The event's fields as one JSON object, keys sorted (no version key)."""
     return _ENCODER.encode(event)
+
+
+@functools.cache
+def none_fields(cls: type) -> tuple[str, ...]:
+    """The top-level fields of ``cls`` that may hold None (a None there is written as ``null``)."""
+    out = []
+    for name, hint, _ in fields_of(cls):
+        origin = typing.get_origin(hint)
+        if hint is Any or (origin in (typing.Union, types.UnionType) and type(None) in typing.get_args(hint)):
+            out.append(name)
+    return tuple(out)
 
 
 @functools.cache
@@ -142,6 +157,31 @@ def _part(hint: Any) -> Callable[[Any], float] | None:
     if dataclasses.is_dataclass(hint):
         return _summer(hint)
     return None
+
+
+def static_depth(cls: type) -> int | None:
+    """How deeply a value of ``cls`` can nest arrays and objects in JSON, from its type hints alone
+    (the event itself counts as one); None when that is unbounded (an ``Any`` or a recursive type)."""
+    return _depth(cls, frozenset())
+
+
+def _depth(hint: Any, seen: frozenset[type]) -> int | None:
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if hint is Any or hint in seen:
+        return None
+    if origin in (typing.Union, types.UnionType):
+        depths = [_depth(a, seen) for a in args]
+        return None if None in depths else max(depths)
+    if origin in (tuple, list, dict) or hint in (tuple, list, dict):
+        items = args[1:] if origin is dict else args
+        if not items:
+            return None  # a bare container: anything inside
+        depths = [_depth(a, seen) for a in items if a is not Ellipsis]
+        return None if None in depths else 1 + max(depths, default=0)
+    if dataclasses.is_dataclass(hint):
+        depths = [_depth(h, seen | {hint}) for _, h, _ in fields_of(hint)]
+        return None if None in depths else 1 + max(depths, default=0)
+    return 0
 
 
 def plain(value: Any) -> Any:

@@ -11,24 +11,20 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import struct
-
 from mcap.opcode import Opcode
 from mcap.records import Chunk, Header, Message, Metadata
 
 from mhbp.errors import LogCorruptError
 from recorders import _format as fmt
+from recorders import _journal
 from recorders._mcap_io import (
     MAGIC,
-    MAX_CHUNK_BYTES,
-    MESSAGE_HEAD,
     NOT_A_LOG,
     RECORD_HEAD,
     Incomplete,
     Source,
     chunk_records,
     opcode_name,
-    parse,
     read_record,
 )
 
@@ -57,7 +53,11 @@ class Layout:
     """Byte offset where the readable data section ends."""
     journal: list[tuple[str, Message]] = field(default_factory=list)
     """For a truncated file: ``(kind, message)`` of the events after its last whole chunk that its
-    journal (``LOG.journal``, see :mod:`recorders.writer`) holds, in order."""
+    journal (``LOG.journal``, see :mod:`recorders._journal`) holds, in order."""
+    journal_note: str | None = None
+    """For a truncated file: one line on what its journal added, or why it was refused."""
+    header_data: bytes | None = None
+    """JSON bytes of event 0 (a truncated file's journal is bound to them)."""
 
 
 def locate(src: Source, *, scan: bool = False) -> Layout:
@@ -109,6 +109,8 @@ class _Chunks:
                 kind = self.kinds_by_channel.get(record.channel_id)
                 if kind is None:
                     raise self.src.corrupt(offset, f"message on unknown channel {record.channel_id} in chunk")
+                if not lay.message_count:
+                    lay.header_data = record.data
                 lay.kinds[kind] = lay.kinds.get(kind, 0) + 1
                 lay.message_count += 1
                 lay.last_t_ns = record.log_time
@@ -158,49 +160,32 @@ def _by_scan(src: Source, *, forced: bool, until: int | None = None) -> Layout:
 
 
 def _add_journal(src: Source, walker: _Chunks) -> None:
-    """Append the journal's whole records that continue the chunks (a writer killed mid-chunk).
-
-    The journal may repeat events of the last chunk (killed between writing a chunk and emptying
-    the journal): those are skipped. Reading stops at the first cut, damaged or out-of-place
-    record; what came before it is kept."""
-    path = fmt.journal_path(src.path)
-    try:
-        with open(path, "rb") as handle:
-            data = handle.read(MAX_CHUNK_BYTES)
-    except OSError:
-        return
+    """Append the events of the journal (``LOG.journal``) that provably continue the chunks (a writer
+    killed mid-chunk), or say in ``stopped`` why it was refused (see :mod:`recorders._journal`)."""
     lay = walker.layout
-    pos = 0
-    taken = 0
-    while len(data) - pos >= RECORD_HEAD:
-        opcode, length = struct.unpack_from("<BQ", data, pos)
-        start = pos + RECORD_HEAD
-        if length > len(data) - start:
-            break  # the writer was killed while appending this record
-        body = data[start : start + length]
-        if opcode == Opcode.MESSAGE and length >= MESSAGE_HEAD:
-            channel_id, sequence, log_time, _ = struct.unpack_from("<HIQQ", body)
-            kind = walker.kinds_by_channel.get(channel_id)
-            if sequence >= lay.message_count:
-                if kind is None or sequence != lay.message_count or log_time < lay.last_t_ns:
-                    break
-                lay.journal.append((kind, Message(channel_id, log_time, body[MESSAGE_HEAD:], log_time, sequence)))
-                lay.kinds[kind] = lay.kinds.get(kind, 0) + 1
-                lay.message_count += 1
-                lay.last_t_ns = log_time
-                lay.last_kind, lay.last_data = kind, body[MESSAGE_HEAD:]
-                taken += 1
-        elif opcode == Opcode.CHANNEL:
-            try:
-                record = parse(src, lay.end, opcode, body)
-            except LogCorruptError:
-                break
-            walker.kinds_by_channel.setdefault(record.id, fmt.channel_kind(record.topic, record.metadata))
-        elif opcode != Opcode.SCHEMA:
-            break
-        pos = start + length
-    if taken:
-        lay.stopped += f"; {taken} more events from the journal {path.name}"
+    path = fmt.journal_path(src.path)
+    found = _journal.read(
+        src,
+        end=lay.end,
+        count=lay.message_count,
+        last_t_ns=lay.last_t_ns,
+        kinds_by_channel=dict(walker.kinds_by_channel),
+        header_data=lay.header_data,
+        run_id=lay.metadata.get(fmt.HEADER_METADATA, {}).get("run_id"),
+    )
+    if found.refused is not None:
+        lay.journal_note = f"{path.name} refused: {found.refused}; the events are the log's own chunks only"
+        lay.stopped += f"; the journal {lay.journal_note}"
+        return
+    for kind, message in found.events:
+        lay.journal.append((kind, message))
+        lay.kinds[kind] = lay.kinds.get(kind, 0) + 1
+        lay.message_count += 1
+        lay.last_t_ns = message.log_time
+        lay.last_kind, lay.last_data = kind, message.data
+    if found.events:
+        lay.journal_note = f"{path.name}: {len(found.events)} events after the last whole chunk"
+        lay.stopped += f"; {len(found.events)} more events from the journal {path.name}"
 
 
 def _from_summary(src: Source) -> Layout:

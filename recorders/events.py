@@ -385,6 +385,14 @@ def encode(event: Event) -> bytes:
     body = _codec.encode_fields(event)
     data = _PREFIX.get(cls.VERSION) or _prefix(cls.VERSION)
     data += body[1:]
+    check_encoded(event, data)
+    return data
+
+
+def check_encoded(event: Event, data: bytes) -> None:
+    """The bounds check of :func:`encode` on ``data``, the event's bytes as :func:`encode` makes them
+    (the log writer encodes straight into its chunk and calls this only for bytes its own, cheaper
+    filter cannot clear: see :mod:`recorders.writer`). Raises :class:`LogVersionError`."""
     if _codec.suspect(data, MAX_STRING, MAX_DEPTH) or (b"null" in data and not math.isfinite(_codec.float_sum(event))):
         try:
             payload = to_dict(event)
@@ -394,7 +402,6 @@ def encode(event: Event) -> bytes:
             check_bounds(payload, event.KIND)
         except LogCorruptError as exc:
             raise LogVersionError(f"{exc.message} (at t={event.t_ns} ns); refusing to write it") from None
-    return data
 
 
 _PREFIX: dict[int, bytes] = {}

@@ -1,8 +1,8 @@
 """Crafted logs (issue 16 item 6): values no mHBP writer produces are refused at decode, the same
 way in every command — one line naming the event, a non-zero exit, nothing stored, no Parquet.
 
-Each log is a real mHBP log whose one crafted event carries hand-written JSON bytes (the writer's
-encoder is swapped for that one event only)."""
+Each log is a real mHBP log whose one crafted event carries hand-written JSON bytes (swapped in by
+the ``mcap`` package's own writer: mHBP's writer never writes such bytes)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import recorders.writer as writer_module
+from mcap.reader import make_reader
+from mcap.writer import CompressionType, Writer
+
 from mhbp.errors import LogCorruptError, LogVersionError
 from projections.graph import GraphProjector
 from recorders.events import PerceptionRecorded, decode, encode
@@ -34,31 +36,51 @@ CASES = {
 }
 
 
-def crafted_log(path: Path, run_id: str, case: str, monkeypatch: pytest.MonkeyPatch) -> tuple[Path, int]:
-    """A small real log whose event at the returned index carries the crafted payload of ``case``."""
+def crafted_log(path: Path, run_id: str, case: str) -> tuple[Path, int]:
+    """A small real log whose event at the returned index carries the crafted payload of ``case``.
+
+    The log is written by the real writer, then copied record by record by the ``mcap`` package's
+    own ``Writer`` (as a tool outside mHBP would) with that one message's bytes swapped."""
     pid, name, value, _ = CASES[case]
     events = list(sample_run(3.0, np.random.default_rng(4)))
     at = len(events) // 2
     marker = PerceptionRecorded(t_ns=events[at - 1].t_ns, perception_id=10**6, name="crafted", value=0.0)
-    raw = BASE % (pid, name, marker.t_ns, value)
-    real = encode
-    monkeypatch.setattr(writer_module, "encode", lambda e: raw if e is marker else real(e))
     header = dataclasses.replace(sample_header(seed=4), run_id=run_id)
-    with LogWriter(path, header) as writer:
+    real = path.with_name(f"{path.stem}.real.mcap")
+    with LogWriter(real, header) as writer:
         for event in events[:at]:
             writer.write(event)
         index = writer.write(marker)
         for event in events[at:]:
             writer.write(event)
-    monkeypatch.setattr(writer_module, "encode", real)
+    raw = BASE % (pid, name, marker.t_ns, value)
+    with real.open("rb") as source, path.open("wb") as out:
+        reader = make_reader(source)
+        copy = Writer(out, compression=CompressionType.ZSTD, enable_data_crcs=True)
+        head = reader.get_header()
+        copy.start(profile=head.profile, library=head.library)
+        for record in reader.iter_metadata():
+            copy.add_metadata(record.name, record.metadata)
+        schemas: dict[int, int] = {}
+        channels: dict[int, int] = {}
+        for schema, channel, message in reader.iter_messages(log_time_order=False):
+            if channel.id not in channels:
+                if schema.id not in schemas:
+                    schemas[schema.id] = copy.register_schema(schema.name, schema.encoding, schema.data)
+                channels[channel.id] = copy.register_channel(channel.topic, channel.message_encoding,
+                                                             schemas[schema.id], channel.metadata)
+            copy.add_message(channels[channel.id], log_time=message.log_time, publish_time=message.publish_time,
+                             sequence=message.sequence, data=raw if message.sequence == index else message.data)
+        copy.finish()
+    real.unlink()
     return path, index
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
-def test_every_command_refuses_a_crafted_event_with_one_line(case, tmp_path, run_id, cleanup, monkeypatch,
-                                                              neo4j_driver, neo4j_settings) -> None:
+def test_every_command_refuses_a_crafted_event_with_one_line(case, tmp_path, run_id, cleanup, neo4j_driver,
+                                                              neo4j_settings) -> None:
     cleanup.append(run_id)
-    log, index = crafted_log(tmp_path / f"{case}.mcap", run_id, case, monkeypatch)
+    log, index = crafted_log(tmp_path / f"{case}.mcap", run_id, case)
     expected = CASES[case][3]
     tables = tmp_path / "tables"
     for args in (["log", "cat", str(log)], ["log", "info", str(log)],
