@@ -174,7 +174,7 @@ def _add_journal(src: Source, walker: _Chunks) -> None:
         run_id=lay.metadata.get(fmt.HEADER_METADATA, {}).get("run_id"),
     )
     if found.refused is not None:
-        lay.journal_note = f"{path.name} refused: {found.refused}; the events are the log's own chunks only"
+        lay.journal_note = f"{path.name} refused: {found.refused}; only the log's own chunks are read"
         lay.stopped += f"; the journal {lay.journal_note}"
         return
     for kind, message in found.events:

@@ -46,6 +46,9 @@ class LogStatus:
     """Event kind → number of readable events of that kind."""
     ended: str | None = None
     """The ``RunEnded`` reason when the last event is one, else None."""
+    journal: str | None = None
+    """For a truncated log: one line on its side journal (the events it added, or why it was refused
+    and the log read from its own chunks only); None when it has none or it added nothing."""
 
 
 class LogReader:
@@ -183,6 +186,7 @@ class LogReader:
             message=message,
             kinds=dict(sorted(lay.kinds.items())),
             ended=ended,
+            journal=lay.journal_note,
         )
 
 

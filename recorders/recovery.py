@@ -1,11 +1,14 @@
 """Rewrite a truncated log (crashed writer) as a complete one, keeping every readable event.
 
 The input is read as usual or, when it is damaged, in salvage mode (a linear scan that
-stops at the first damaged record). Every event is written again with the same writer
-settings (``flush_seconds`` from the input's ``mhbp.writer`` metadata) into a temporary
-file next to the output, which is renamed into place only when it is complete: there is
-never a partial output file. No ``RunEnded`` is invented; the output carries an
-``mhbp.recovery`` metadata record that says what the input was.
+stops at the first damaged record); its side journal counts only if it is bound to it and intact
+(:mod:`recorders._journal`), else the events are those of its own chunks and the status says why.
+Every event is written again with the same writer settings (``flush_seconds`` and ``chunk_size``
+from the input's ``mhbp.writer`` metadata) into a temporary file next to the output, with no
+journal of its own, and renamed into place only when it is complete: there is never a partial
+output file, and a failure (a full disk) is one :class:`~mhbp.errors.LogError` line that leaves
+no temporary file and any earlier output as it was. No ``RunEnded`` is invented; the output
+carries an ``mhbp.recovery`` metadata record that says what the input was.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ from pathlib import Path
 
 from mhbp.errors import LogCorruptError, LogError
 from recorders import _format as fmt
+from recorders import _io
 from recorders.reader import LogReader, LogStatus, open_log
 from recorders.writer import LogWriter
 
@@ -46,23 +50,34 @@ def recover(source: Path, target: Path, *, force: bool = False) -> tuple[LogStat
         "source_status": before.message,
         "events": str(before.count),
     }
+    existed = target.exists()
     try:
         handle, temp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent)
     except OSError as exc:
         raise LogError(f"{target.parent}: cannot write the output there ({exc.strerror or exc})") from None
     os.close(handle)
     temp = Path(temp_name)
+    writer = None
     try:
         events = reader.events()
-        with LogWriter(temp, reader.header, flush_seconds=flush_seconds, chunk_size=_chunk_size(reader),
-                       metadata={fmt.RECOVERY_METADATA: note}) as writer:
-            next(events)  # the header, already written by LogWriter
-            for event in events:
-                writer.write(event)
-        os.replace(temp, target)
+        writer = LogWriter(temp, reader.header, flush_seconds=flush_seconds, chunk_size=_chunk_size(reader),
+                           metadata={fmt.RECOVERY_METADATA: note}, journal=False)
+        next(events)  # the header, already written by LogWriter
+        for event in events:
+            writer.write(event)
+        writer.close()
+        _io.replace(temp, target)
+    except OSError as exc:  # a full disk, most likely: nothing is left behind, an older TARGET stays
+        kept = f"; {target} is unchanged" if existed else ""
+        raise LogError(
+            f"{target}: cannot write the recovered log ({exc.strerror or exc}); no output was written{kept}",
+            hint="free some space or choose another OUT, then run 'mhbp log recover' again",
+        ) from None
     finally:
-        with contextlib.suppress(FileNotFoundError):
-            temp.unlink()
+        if writer is not None:
+            writer.abandon()
+        with contextlib.suppress(OSError):
+            temp.unlink(missing_ok=True)
     return before, open_log(target).status()
 
 

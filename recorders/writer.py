@@ -170,24 +170,15 @@ class LogWriter:
         """Why the writer takes no more events: None while it is open."""
         self._failure: OSError | None = None
         self._zstd = zstandard.ZstdCompressor()  # the settings of zstandard.compress, which mcap's writer calls
-        self._header_sha = b""
         self._run_id = header.run_id
-        encode(header)  # refuses a non-finite number before any file exists
+        self._header_sha = _journal.header_hash(encode(header))  # encode() refuses a bad header before any file exists
         header_copy = fmt.header_to_metadata(header, to_dict(header))
         self._journal_path = journal_path(self.path) if journal else None
-        try:
-            self._fd = _io.create(self.path)
-        except OSError as exc:
-            raise LogError(f"cannot create log file {self.path}: {exc.strerror or exc}") from None
+        self._fd = _io.create(self.path)  # an OSError (a full disk, a read-only folder) is raised as it is
         self._journal_fd = -1
         try:
             if self._journal_path is not None:
                 self._journal_fd = _io.create(self._journal_path)
-        except OSError as exc:
-            _io.close(self._fd)
-            self.path.unlink(missing_ok=True)
-            raise LogError(f"cannot create the journal {self._journal_path}: {exc.strerror or exc}") from None
-        try:
             preamble = bytearray(rec.MAGIC + rec.header(fmt.PROFILE, fmt.LIBRARY))
             records = [(fmt.HEADER_METADATA, header_copy), (fmt.WRITER_METADATA, fmt.writer_metadata(self._flush_ns, chunk_size))]
             records += [(name, dict(sorted(values.items()))) for name, values in sorted((metadata or {}).items())]
@@ -197,9 +188,8 @@ class LogWriter:
                 preamble += record
             self._write_log(preamble)
             self._first_t = header.t_ns
-            kind = self._kind(header)
+            self._kind(header)
             self.write(header)
-            self._header_sha = _journal.header_hash(bytes(self._chunk[kind.entries[1] + _HEAD :]))
             del self._kinds[RunStarted]  # so that write() meets a second header on its slow path, and refuses it
             self.flush()
         except BaseException:
@@ -403,24 +393,25 @@ class LogWriter:
                 self._close_chunk()
 
     def _close_chunk(self) -> None:
-        """Compress the open chunk and hand it, with its message index, to the OS."""
+        """Compress the open chunk and hand it, then its message index, to the OS."""
         chunk = self._chunk
         compressed = self._zstd.compress(chunk)
         start_t = self._order[0].entries[0]
+        offset = self._pos
         record = rec.chunk_head(start_t, self._last_t, len(chunk), zlib.crc32(chunk), len(compressed)) + compressed
-        parts = [record]
+        self._write_log(record)
+        self._durable = self._count  # a whole chunk: its events read back (the index is not needed for that)
+        indexes = []
         offsets = []
-        at = self._pos + len(record)
+        at = self._pos
         for kind in self._order:
             index = rec.message_index(kind.channel, kind.entries)
             offsets.append((kind.channel, at))
             at += len(index)
-            parts.append(index)
-        data = b"".join(parts)
-        offset = self._pos
-        self._write_log(data)
+            indexes.append(index)
+        self._write_log(b"".join(indexes))
         self._chunk_indexes.append(rec.chunk_index(start_t, self._last_t, offset, len(record), offsets,
-                                                   len(data) - len(record), len(compressed), len(chunk)))
+                                                   at - offset - len(record), len(compressed), len(chunk)))
         totals = self._totals
         for kind in self._order:
             totals[kind.channel] = totals.get(kind.channel, 0) + len(kind.entries) // 2
@@ -430,7 +421,6 @@ class LogWriter:
         self._chunk_first = self._count
         self._synced = 0
         self._unsynced_t = None
-        self._durable = self._count
         if self._journal_size:  # its events are in the log now: the journal starts again, empty
             try:
                 _io.rewind(self._journal_fd)

@@ -126,7 +126,11 @@ def recover(
     """Rewrite a truncated log (its writer was killed) as a complete one, keeping every readable event.
 
     The new file is written next to TARGET under a temporary name and renamed only when it is
-    complete, so a failure leaves no partial output. No run_ended event is invented.
+    complete, so a failure (a full disk) leaves no partial output and an earlier TARGET as it was.
+    No run_ended event is invented. The side journal (SOURCE.journal), which holds the events
+    synced after the last whole chunk, counts only if it belongs to this log and is intact; a
+    journal of another run, a damaged one or one of an earlier mHBP is refused (the read: line says
+    why) and the log is recovered from its own chunks only.
     """
     # deferred: command body; 'mhbp --help' stays fast
     from recorders.recovery import recover as rewrite
