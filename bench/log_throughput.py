@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/log_throughput.py [--seconds 2000] [--repeats 5] [--json]
 
-One seeded babbling-like run (``recorders._samples.sample_run``: macro-action, micro-action,
+One seeded babbling-like run (``tests.factories.samples.sample_run``: macro-action, micro-action,
 perception, pain reward, state, decision, joint states every other cycle) of ``--seconds``
 simulated seconds is generated in three ways, interleaved ``--repeats`` times in one process
 so machine load hits all of them alike:
@@ -35,13 +35,13 @@ import tempfile
 import time
 from pathlib import Path
 
+import msgspec
 import numpy as np
 
-from tests.factories.samples import sample_header, sample_run
-from recorders._codec import encode_fields
 from recorders.events import RunEnded, encode
 from recorders.reader import open_log, read_events
 from recorders.writer import LogWriter
+from tests.factories.samples import sample_header, sample_run
 
 
 def _generate(seconds: float) -> int:
@@ -76,9 +76,11 @@ def _log_writer(events: list, path: Path) -> int:
 
 
 def _encode_all(events: list) -> int:
-    """The JSON encoding alone, as the writer does it (msgspec; the writer checks the bounds itself)."""
+    """The JSON encoding alone, as the writer does it (msgspec, keys sorted; the writer's bounds checks
+    are not in it)."""
+    encoder = msgspec.json.Encoder(order="sorted")
     for event in events:
-        encode_fields(event)
+        encoder.encode(event)
     return len(events)
 
 

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from mhbp.errors import LogCorruptError, LogError
 from recorders import _format as fmt
-from recorders import _io
+from recorders import files
 from recorders.reader import LogReader, LogStatus, open_log
 from recorders.writer import LogWriter
 
@@ -66,7 +66,7 @@ def recover(source: Path, target: Path, *, force: bool = False) -> tuple[LogStat
         for event in events:
             writer.write(event)
         writer.close()
-        _io.replace(temp, target)
+        files.replace(temp, target)
     except OSError as exc:  # a full disk, most likely: nothing is left behind, an older TARGET stays
         kept = f"; {target} is unchanged" if existed else ""
         raise LogError(

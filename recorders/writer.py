@@ -33,7 +33,7 @@ when they provably continue that log. A sync makes events durable — the live g
 those (:attr:`LogWriter.durable`) — without changing a byte of the log: the log's bytes never
 depend on when anyone synced.
 
-**Failures.** The files are written unbuffered (:mod:`recorders._io`): a write that returned has
+**Failures.** The files are written unbuffered (:mod:`recorders.files`): a write that returned has
 handed its bytes to the OS, and :attr:`LogWriter.durable` counts exactly the events such writes
 carried (in whole chunks, or in whole journal records that continue them). The first ``OSError``
 (a full disk) is raised as it is and stops the writer: every later write, flush or sync raises a
@@ -54,7 +54,7 @@ import zstandard
 from mcap.opcode import Opcode
 
 from mhbp.errors import LogError
-from recorders import _codec, _io, _journal
+from recorders import _codec, _journal, files
 from recorders import _format as fmt
 from recorders import _records as rec
 from recorders.events import (
@@ -174,11 +174,11 @@ class LogWriter:
         self._header_sha = _journal.header_hash(encode(header))  # encode() refuses a bad header before any file exists
         header_copy = fmt.header_to_metadata(header, to_dict(header))
         self._journal_path = journal_path(self.path) if journal else None
-        self._fd = _io.create(self.path)  # an OSError (a full disk, a read-only folder) is raised as it is
+        self._fd = files.create(self.path)  # an OSError (a full disk, a read-only folder) is raised as it is
         self._journal_fd = -1
         try:
             if self._journal_path is not None:
-                self._journal_fd = _io.create(self._journal_path)
+                self._journal_fd = files.create(self._journal_path)
             preamble = bytearray(rec.MAGIC + rec.header(fmt.PROFILE, fmt.LIBRARY))
             records = [(fmt.HEADER_METADATA, header_copy), (fmt.WRITER_METADATA, fmt.writer_metadata(self._flush_ns, chunk_size))]
             records += [(name, dict(sorted(values.items()))) for name, values in sorted((metadata or {}).items())]
@@ -308,7 +308,7 @@ class LogWriter:
         if not self._journal_size:  # the first record after a chunk close starts the journal again
             record = _journal.head(self._pos, self._crc, self._chunk_first, self._header_sha, self._run_id) + record
         try:
-            _io.write(self._journal_fd, record)
+            files.write(self._journal_fd, record)
         except OSError as exc:
             raise self._fail(exc) from None
         self._journal_size += len(record)
@@ -330,7 +330,7 @@ class LogWriter:
                 self._close_chunk()
             self._write_log(self._summary())
             try:
-                _io.fsync(self._fd)
+                files.fsync(self._fd)
             except OSError as exc:
                 raise self._fail(exc) from None
             finished = True
@@ -423,7 +423,7 @@ class LogWriter:
         self._unsynced_t = None
         if self._journal_size:  # its events are in the log now: the journal starts again, empty
             try:
-                _io.rewind(self._journal_fd)
+                files.rewind(self._journal_fd)
             except OSError as exc:
                 raise self._fail(exc) from None
             self._journal_size = 0
@@ -453,7 +453,7 @@ class LogWriter:
 
     def _write_log(self, data: bytes | bytearray) -> None:
         try:
-            _io.write(self._fd, data)
+            files.write(self._fd, data)
         except OSError as exc:
             raise self._fail(exc) from None
         self._pos += len(data)
@@ -491,7 +491,7 @@ class LogWriter:
             if fd >= 0:
                 setattr(self, name, -1)
                 try:
-                    _io.close(fd)
+                    files.close(fd)
                 except OSError:
                     pass
 

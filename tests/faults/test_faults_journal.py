@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import re
 import shutil
+import struct
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -90,6 +92,7 @@ def test_the_killed_log_reads_its_own_journal(logs: dict[str, Path]) -> None:
     status = open_log(logs["a"]).status()
     own = chunks_only(logs["a"])
     assert not status.complete and status.count > len(own) + 3
+    assert "more events from the journal a.mcap.journal" in status.message
     assert status.journal is not None and "events after the last whole chunk" in status.journal
     assert list(open_log(logs["a"]).raw())[: len(own)] == own
 
@@ -139,7 +142,7 @@ def test_a_bit_flip_anywhere_in_the_journal_never_passes(tmp_path: Path) -> None
         reader = open_log(log)
         kept = list(reader.raw())
         assert kept == truth[: len(kept)] and len(kept) >= len(own), offset
-        note = reader.status().journal or ""
+        note = reader.status().message  # one line, the journal's refusal in it
         assert "refused" in note or len(kept) < len(truth), (offset, "a flipped byte went unnoticed")
         refused += "refused" in note
     assert refused > len(journal) * 0.9
@@ -153,7 +156,7 @@ def test_a_flipped_letter_in_an_event_is_refused_and_recover_says_so(tmp_path: P
     at = journal.rindex(b'":"') + 3  # the first letter of the last string value in the journal
     journal_path(log).write_bytes(journal[:at] + bytes([journal[at] ^ 0x10]) + journal[at + 1 :])  # "sensor": "censor"
     status = open_log(log).status()
-    assert status.journal is not None and re.search(r"refused: record \d+ \(journal byte \d+\) has a bad CRC", status.journal)
+    assert re.search(r"journal letter.mcap.journal refused: record \d+ \(journal byte \d+\) has a bad CRC", status.message)
     assert list(open_log(log).raw()) == own
     out = tmp_path / "out.mcap"
     result = run("log", "recover", log, out)
@@ -172,7 +175,7 @@ def test_a_truncated_journal_keeps_its_whole_records(tmp_path: Path) -> None:
         journal_path(log).write_bytes(journal[:size])
         reader = open_log(log)
         kept = list(reader.raw())
-        assert kept == truth[: len(kept)] and "refused" not in (reader.status().journal or ""), size
+        assert kept == truth[: len(kept)] and "refused" not in reader.status().message, size
         counts.append(len(kept))
     assert counts[0] == len(own) and counts[-1] == len(truth)
     assert counts == sorted(counts) and counts[-2] < len(truth), "a cut loses the cut record only"
@@ -198,7 +201,7 @@ def test_a_stale_journal_adds_nothing(tmp_path: Path) -> None:
     shutil.copy(before, journal_path(log))
     writer.close()
     reader = open_log(log)
-    assert list(reader.raw()) == chunks_only(log) and reader.status().journal is None
+    assert list(reader.raw()) == chunks_only(log) and "journal" not in reader.status().message
     assert [i for i, *_ in reader.raw()] == list(range(reader.status().count))
 
 
@@ -215,18 +218,17 @@ def test_an_old_format_journal_is_refused_in_one_line(tmp_path: Path) -> None:
     assert open_log(out).status().count == 199 and open_log(out).status().complete
 
 
-def test_a_journal_of_the_same_bytes_but_another_header_hash_is_refused(logs: dict[str, Path], tmp_path: Path) -> None:
-    """The head's own CRC is right but its header hash is not this log's (a crafted or mixed-up head)."""
-    from recorders import _journal
-
+def test_a_journal_whose_head_checks_but_holds_another_header_hash_is_refused(logs: dict[str, Path], tmp_path: Path) -> None:
+    """A head with a right CRC but a header hash that is not this log's (a crafted or mixed-up head),
+    packed here from the format in ``recorders/_journal.py``: magic, u32 length, u64 chunk offset,
+    u32 log CRC, u32 first event, 32-byte SHA-256, u32-prefixed run id, u32 CRC."""
     log = _beside(logs["a"], logs["a"], tmp_path)
     data = journal_path(log).read_bytes()
-    pos = len(_journal.MAGIC)
-    (length,) = _journal._U32.unpack_from(data, pos)
-    offset, crc, first, _sha = _journal._FIXED.unpack_from(data, pos + 4)
-    head = _journal.head(offset, crc, first, b"\x00" * 32, "journal-a")
-    assert len(head) == pos + 4 + length + 4
-    journal_path(log).write_bytes(head + data[len(head):])
-    note = open_log(log).status().journal or ""
-    assert "refused: it was written for another log of run 'journal-a'" in note
+    assert data[:8] == b"\x89MHBPJ1\n"
+    (length,) = struct.unpack_from("<I", data, 8)
+    fields = bytearray(data[12 : 12 + length])
+    fields[16:48] = bytes(32)  # the header hash
+    start = data[:12] + bytes(fields)
+    journal_path(log).write_bytes(start + struct.pack("<I", zlib.crc32(start)) + data[len(start) + 4 :])
+    assert "refused: it was written for another log of run 'journal-a'" in open_log(log).status().message
     assert list(open_log(log).raw()) == chunks_only(log)

@@ -1,5 +1,5 @@
 """``mhbp log recover`` on a full disk (issue 22 item 11): ``ENOSPC`` at any one of its writes, its
-fsync or its rename (injected in ``recorders._io``, where it does all its writing) gives one
+fsync or its rename (injected in ``recorders.files``, where it does all its writing) gives one
 ``error:`` line and a non-zero exit, leaves no temporary file behind (no ``.OUT.*.partial``, no
 journal of it) and an earlier OUT, replaced with ``--force``, exactly as it was."""
 
@@ -35,7 +35,7 @@ def killed(tmp_path: Path) -> Path:
     writer.close()
     live.unlink()
     status = open_log(log).status()
-    assert not status.complete and status.journal is not None
+    assert not status.complete and "more events from the journal" in status.message
     return log
 
 

@@ -1,5 +1,5 @@
 """A full disk, one system call at a time: :class:`Faults` fails the chosen call into
-:mod:`recorders._io` (where the log writer and ``mhbp log recover`` do all their writing) with
+:mod:`recorders.files` (where the log writer and ``mhbp log recover`` do all their writing) with
 ``OSError(ENOSPC)``."""
 
 from __future__ import annotations
@@ -11,11 +11,11 @@ from typing import Any
 
 import pytest
 
-from recorders import _io
+from recorders import files
 
 
 class Faults:
-    """Counts the calls into ``recorders._io`` and fails call number ``at`` (see :meth:`arm`) with
+    """Counts the calls into ``recorders.files`` and fails call number ``at`` (see :meth:`arm`) with
     ``ENOSPC``; a failing write first writes half its bytes, as a disk that fills up does."""
 
     NAMES = ("create", "write", "rewind", "fsync", "replace")
@@ -24,7 +24,7 @@ class Faults:
         self.at: int | None = None
         self.calls: list[str] = []
         for name in self.NAMES:
-            monkeypatch.setattr(_io, name, self._wrap(name, getattr(_io, name)))
+            monkeypatch.setattr(files, name, self._wrap(name, getattr(files, name)))
 
     def arm(self, at: int | None) -> None:
         """Fail call number ``at`` from now on (None: fail none); the count starts again."""

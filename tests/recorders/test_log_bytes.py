@@ -17,26 +17,25 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from mcap.opcode import Opcode
 from mcap.reader import make_reader
-from mcap.stream_reader import StreamReader
+from mcap.records import Channel, Chunk, Schema
+from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap.writer import CompressionType, Writer
 
 from mhbp.paths import LOGS_DIR
-from recorders import _format as fmt
-from recorders._mcap_io import Source, chunk_records, read_record
-from recorders.events import Event, RunEnded, RunStarted, encode, to_dict
+from recorders.events import Event, RunEnded, encode
 from recorders.reader import open_log
-from recorders.schema import schema_bytes, schema_name
 from recorders.writer import LogWriter
 from tests.factories.samples import one_of_each, sample_header, sample_run
 
 SHIPPED = sorted(LOGS_DIR.glob("*.mcap"))
 CRASH = Path(__file__).parent / "data" / "crash"
+CHUNK_SIZE = 1024 * 1024
+"""The writer's default chunk size."""
 
 
 def _settings(reader) -> dict:  # noqa: ANN001 - a LogReader
-    values = reader.metadata[fmt.WRITER_METADATA]
+    values = reader.metadata["mhbp.writer"]
     return {"flush_seconds": int(values["flush_ns"]) / 1e9, "chunk_size": int(values["chunk_size"])}
 
 
@@ -44,7 +43,7 @@ def rewrite(source: Path, out: Path) -> Path:
     """``source``'s events written again by the writer, with its settings and its extra metadata."""
     reader = open_log(source)
     events = list(reader.events())
-    extra = {k: v for k, v in reader.metadata.items() if k not in (fmt.HEADER_METADATA, fmt.WRITER_METADATA)}
+    extra = {k: v for k, v in reader.metadata.items() if k not in ("mhbp.run_header", "mhbp.writer")}
     ended = events[-1] if isinstance(events[-1], RunEnded) else None
     with LogWriter(out, events[0], metadata=extra, **_settings(reader)) as writer:
         for event in events[1 : len(events) - (ended is not None)]:
@@ -78,23 +77,30 @@ def test_a_killed_writer_leaves_the_bytes_the_writer_before_left(tmp_path: Path)
     writer.abandon()
 
 
-def with_mcap(path: Path, events: list[Event], *, flush_ns: int, chunk_size: int) -> bytes:
-    """The same log through ``mcap.writer.Writer``, with the calls the writer before this one made."""
-    header = events[0]
-    assert isinstance(header, RunStarted)
+def with_mcap(path: Path, events: list[Event], ours: Path, *, chunk_size: int) -> bytes:
+    """The same log through ``mcap.writer.Writer``, with the calls the writer before this one made
+    (the header's and the metadata's, schemas' and channels' values are read from ``ours``: what is
+    compared is how the records are laid out, chunked, indexed and checksummed)."""
+    with ours.open("rb") as f:
+        reader = make_reader(f)
+        head = reader.get_header()
+        metadata = [(m.name, m.metadata) for m in reader.iter_metadata()]
+        summary = reader.get_summary()
+    channels = {c.topic: c for c in summary.channels.values()}
     with path.open("wb") as f:
         writer = Writer(f, chunk_size=chunk_size, compression=CompressionType.ZSTD, enable_data_crcs=True)
-        writer.start(profile=fmt.PROFILE, library=fmt.LIBRARY)
-        writer.add_metadata(fmt.HEADER_METADATA, fmt.header_to_metadata(header, to_dict(header)))
-        writer.add_metadata(fmt.WRITER_METADATA, fmt.writer_metadata(flush_ns, chunk_size))
-        channels: dict[str, int] = {}
+        writer.start(profile=head.profile, library=head.library)
+        for name, values in metadata:
+            writer.add_metadata(name, values)
+        registered: dict[str, int] = {}
         for index, event in enumerate(events):
-            cls = type(event)
-            if cls.KIND not in channels:
-                schema = writer.register_schema(schema_name(cls), fmt.SCHEMA_ENCODING, schema_bytes(cls))
-                channels[cls.KIND] = writer.register_channel(cls.TOPIC, fmt.MESSAGE_ENCODING, schema,
-                                                             fmt.channel_metadata(cls))
-            writer.add_message(channels[cls.KIND], log_time=event.t_ns, data=encode(event),
+            topic = type(event).TOPIC
+            if topic not in registered:
+                channel = channels[topic]
+                schema = summary.schemas[channel.schema_id]
+                schema_id = writer.register_schema(schema.name, schema.encoding, schema.data)
+                registered[topic] = writer.register_channel(topic, channel.message_encoding, schema_id, channel.metadata)
+            writer.add_message(registered[topic], log_time=event.t_ns, data=encode(event),
                                publish_time=event.t_ns, sequence=index)
             if index == 0:
                 writer.flush()  # the header is on disk at once
@@ -102,14 +108,11 @@ def with_mcap(path: Path, events: list[Event], *, flush_ns: int, chunk_size: int
     return path.read_bytes()
 
 
-def _chunk_ends(path: Path) -> list[int]:
-    """The opcode of the last record of each chunk."""
-    out = []
-    with Source(path) as src:
-        for offset in open_log(path)._layout.chunks:
-            _, chunk, _ = read_record(src, offset, src.size)
-            out.append([opcode for opcode, _ in chunk_records(src, offset, chunk)][-1])
-    return out
+def _chunk_ends(path: Path) -> list[type]:
+    """The type of the last record of each chunk."""
+    with path.open("rb") as f:
+        chunks = [r for r in StreamReader(f, emit_chunks=True).records if isinstance(r, Chunk)]
+    return [type(breakup_chunk(chunk, validate_crc=True)[-1]) for chunk in chunks]
 
 
 def test_every_log_is_what_mcap_s_writer_makes_of_the_same_calls(tmp_path: Path) -> None:
@@ -117,7 +120,7 @@ def test_every_log_is_what_mcap_s_writer_makes_of_the_same_calls(tmp_path: Path)
     body = [*sample_run(3.0, np.random.default_rng(9)), *one_of_each(4_000_000_000)]  # rare kinds come late
     events = [header, *body]
     registration_closed_a_chunk = False
-    for chunk_size in [*range(1024, 1700, 7), 4096, 65_536, fmt.CHUNK_SIZE]:
+    for chunk_size in [*range(1024, 1700, 7), 4096, 65_536, CHUNK_SIZE]:
         ours, theirs = tmp_path / f"ours-{chunk_size}.mcap", tmp_path / f"theirs-{chunk_size}.mcap"
         with LogWriter(ours, header, flush_seconds=0.5, chunk_size=chunk_size) as writer:
             for n, event in enumerate(body[:-1]):
@@ -125,8 +128,8 @@ def test_every_log_is_what_mcap_s_writer_makes_of_the_same_calls(tmp_path: Path)
                 if n % 5 == 0:
                     writer.sync()  # byte-neutral
             writer.close(body[-1])
-        assert ours.read_bytes() == with_mcap(theirs, events, flush_ns=500_000_000, chunk_size=chunk_size), chunk_size
-        registration_closed_a_chunk |= any(op in (Opcode.SCHEMA, Opcode.CHANNEL) for op in _chunk_ends(ours))
+        assert ours.read_bytes() == with_mcap(theirs, events, ours, chunk_size=chunk_size), chunk_size
+        registration_closed_a_chunk |= any(kind in (Schema, Channel) for kind in _chunk_ends(ours))
     assert registration_closed_a_chunk, "no chunk size made a registration close a chunk: the sweep misses that path"
 
 

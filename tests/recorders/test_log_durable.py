@@ -1,6 +1,6 @@
 """``LogWriter.durable`` is exactly what a kill keeps (the live graph applies only durable events):
 after every event, when any one of the writer's system calls fails with ``ENOSPC`` (injected in
-``recorders._io``, the half-written bytes of a filling disk included), and when the kernel itself
+``recorders.files``, the half-written bytes of a filling disk included), and when the kernel itself
 refuses a write past a file-size limit (``RLIMIT_FSIZE``, in a child process)."""
 
 from __future__ import annotations

@@ -1,8 +1,9 @@
-"""The system calls the log writer and ``mhbp log recover`` make, in one place (private to ``recorders``).
+"""The system calls the log writer and ``mhbp log recover`` write with, in one place.
 
 Unbuffered on purpose: a call that returns has handed its bytes to the OS (a killed process keeps
 them), and one that raises has handed over nothing more than the disk took, with no buffer left
-behind to be flushed, half, at close. The fault tests inject ``OSError(ENOSPC)`` here, call by call.
+behind to be flushed, half, at close. The fault tests inject ``OSError(ENOSPC)`` here, call by call
+(``tests/recorders/io_faults.py``); nothing else should need this module.
 """
 
 from __future__ import annotations
