@@ -219,7 +219,7 @@ class LogWriter:
         kind = self._kinds.get(event.__class__)
         if kind is None or kind.version != event.VERSION or self._stopped is not None:
             if self._stopped is not None:
-                raise self._unwritable(type(event).__name__)
+                raise self._unwritable(f"write {type(event).__name__}")
             if isinstance(event, RunStarted):
                 raise LogError(f"{self.path}: a log has one RunStarted header (index 0); refusing a second one")
             kind = self._kind(event)
@@ -282,7 +282,7 @@ class LogWriter:
         """Close the open chunk now and hand it to the OS."""
         if self._stopped is not None:
             if self._failure is not None:
-                raise self._unwritable("a flush")
+                raise self._unwritable("flush")
             return
         if self._order:
             self._close_chunk()
@@ -295,7 +295,7 @@ class LogWriter:
         self._unsynced_t = None
         if self._stopped is not None:
             if self._failure is not None:
-                raise self._unwritable("a sync")
+                raise self._unwritable("sync")
             return
         chunk = self._chunk
         if self._journal_fd < 0:  # no journal: only closed chunks make events durable
@@ -316,7 +316,8 @@ class LogWriter:
         self._durable = self._count
 
     def close(self, ended: RunEnded | None = None) -> None:
-        """Append ``ended`` if given, write the index and footer, fsync and close. Idempotent."""
+        """Append ``ended`` if given, write the index and footer, fsync and close. Idempotent; after a
+        failed write it only closes the files (that failure was raised where it happened)."""
         if self._stopped is not None:
             self._close_files()  # after a failure: that failure was raised where it happened
             return
@@ -467,14 +468,14 @@ class LogWriter:
             self._stopped = "a write failed"
         return exc
 
-    def _unwritable(self, what: str) -> LogError:
+    def _unwritable(self, action: str) -> LogError:
         if self._failure is not None:
             reason = self._failure.strerror or str(self._failure)
             return LogError(
-                f"{self.path}: the log takes no more after a failed write ({reason}); cannot write {what}",
+                f"{self.path}: the log takes no more after a failed write ({reason}); cannot {action}",
                 hint=f"what reached the disk reads back as a truncated log of {self._durable} events",
             )
-        return LogError(f"{self.path}: the log is closed; cannot write {what}")
+        return LogError(f"{self.path}: the log is closed; cannot {action}")
 
     def _bad_time(self, event: Event) -> LogError:
         t_ns = event.t_ns
