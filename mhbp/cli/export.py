@@ -31,7 +31,7 @@ def foxglove_command(
     fps: float = typer.Option(30.0, "--fps", help="Body poses per simulated second (at least 30)."),
     t_from: float = typer.Option(None, "--from", help="Start at this simulated second (default 0)."),
     t_to: float = typer.Option(None, "--to", help="End at this simulated second (default: the end of the run)."),
-    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bars; print only the result."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress; print only the result."),
 ) -> None:
     """Export a recorded run for Foxglove: the body's frame transforms (foxglove.FrameTransforms, every
     body, --fps per simulated second) and its geoms as scene primitives (foxglove.SceneUpdate), with the
@@ -42,15 +42,21 @@ def foxglove_command(
     Example: mhbp export foxglove experiment-09 -o exp9.mcap
     """
     # deferred: command body; 'mhbp --help' stays fast
+    from mhbp.view.gl import import_mujoco
+
+    import_mujoco()  # first: MuJoCo refuses an unknown MUJOCO_GL when it is imported
+    # deferred: command body; 'mhbp --help' stays fast
     from mhbp.errors import ViewError
     from mhbp.replay.run import resolve_log
     from mhbp.view.foxglove import MIN_FPS, export_foxglove
     from mhbp.view.frames import resimulate
+    from mhbp.view.target import check_target
 
     if fps < MIN_FPS:
         raise ViewError(f"--fps {fps:g} is below {MIN_FPS:g} poses per simulated second", hint="use --fps 30 or more")
     path = resolve_log(target)
     out = output if output is not None else Path.cwd() / f"{path.stem}.foxglove.mcap"
+    check_target(out, example="view.mcap")
     bars = FrameBars(quiet)
     with bars, interrupted_note(out):
         resim = resimulate(path, fps=fps, t_from=t_from, t_to=t_to, on_start=bars.start_resim, on_frame=bars.resim_frame)

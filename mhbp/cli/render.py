@@ -10,6 +10,7 @@ from typing import Any
 import typer
 
 from mhbp.cli._errors import one_line_errors
+
 GIF_FPS = 10.0
 GIF_SIZE = "320x240"
 
@@ -34,33 +35,49 @@ def render_command(
     speed: float = typer.Option(1.0, "--speed", help="Simulated seconds per video second: 2 plays twice as fast, 0.5 in slow motion."),
     gif: bool = typer.Option(False, "--gif", help="Write a small animated GIF preview instead of an MP4."),
     no_overlay: bool = typer.Option(False, "--no-overlay", help="Leave out the text overlay (time, engine, macro-action, reward, decision)."),
-    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bars; print only the result."),
+    quality: str = typer.Option(
+        "fast", "--quality",
+        help="'fast' (no multisampling, shadows or reflections: about three times faster in software OpenGL) or 'high' (the body's own look).",
+    ),
+    workers: int = typer.Option(None, "--workers", help="Processes that draw frames at once (default: one per core); the video is the same for any number."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress; print only the result."),
 ) -> None:
     """Render a video of a recorded run: the run is re-simulated from its log (every event checked
-    against it, as 'mhbp replay' does), each frame rendered offscreen by MuJoCo (OSMesa or EGL) with
-    an overlay of the simulated time, the engine acting, its macro-action, the last reward and the
-    Decision Engine's last outcome, and encoded as H.264 MP4. Nothing is left under the output name
-    if it fails or is interrupted.
+    against it, as 'mhbp replay' does), its frames drawn offscreen by MuJoCo (OSMesa or EGL) in
+    several processes at once, with an overlay of the simulated time, the engine acting, its
+    macro-action, the last reward and the Decision Engine's last outcome, and encoded as H.264 MP4
+    while they are drawn. Nothing is left under the output name if it fails or is stopped (Ctrl-C,
+    kill, a closed terminal). Piped, progress is one line per step every 5 % or 10 s.
 
     Example: mhbp render experiment-09 -o exp9.mp4 --from 5 --to 15
     """
     # deferred: command body; 'mhbp --help' stays fast
+    from mhbp.view.gl import import_mujoco
+
+    import_mujoco()  # first: MuJoCo refuses an unknown MUJOCO_GL when it is imported
+    # deferred: command body; 'mhbp --help' stays fast
     from mhbp.replay.run import resolve_log
     from mhbp.view.frames import resimulate
-    from mhbp.view.video import parse_size, render_video
+    from mhbp.view.pool import RenderPool, check_workers, default_workers
+    from mhbp.view.target import check_target
+    from mhbp.view.video import check_quality, parse_size, render_video
 
     path = resolve_log(target)
     width, height = parse_size(size or (GIF_SIZE if gif else "640x480"))
+    check_quality(quality)
+    if workers is not None:
+        check_workers(workers)  # before anything starts
     _check_camera_early(path, camera)
     fps = fps if fps is not None else (GIF_FPS if gif else 30.0)
     out = output if output is not None else Path.cwd() / f"{path.stem}.{'gif' if gif else 'mp4'}"
+    check_target(out, example="run.gif" if gif else "run.mp4")
     bars = FrameBars(quiet)
-    with bars, interrupted_note(out):
+    with bars, interrupted_note(out), RenderPool(workers or default_workers()) as pool:  # starts while re-simulating
         resim = resimulate(path, fps=fps, speed=speed, t_from=t_from, t_to=t_to,
                            on_start=bars.start_resim, on_frame=bars.resim_frame)
         bars.start_render(resim.frames)
-        result = render_video(resim, out, size=(width, height), camera=camera, gif=gif,
-                              overlay=not no_overlay, on_frame=bars.render_frame)
+        result = render_video(resim, out, size=(width, height), camera=camera, gif=gif, overlay=not no_overlay,
+                              quality=quality, pool=pool, on_frame=bars.render_frame)
     for note in resim.notes:
         typer.echo(f"note: {note}")
     seconds = resim.frames * resim.clock.speed / resim.clock.fps
@@ -71,12 +88,24 @@ def render_command(
 
 @contextmanager
 def interrupted_note(out: Path) -> Iterator[None]:
-    """Ctrl-C: one line saying nothing was written, exit status 130."""
+    """Ctrl-C, SIGTERM or SIGHUP: the same clean-up (the step under way removes what it started),
+    then one line saying nothing was written and exit status 128 + the signal (130 for Ctrl-C)."""
+    # deferred: command body; 'mhbp --help' stays fast
+    import signal
+
+    from mhbp.view.progress import signal_of, stop_signals  # deferred: command body
+
     try:
-        yield
-    except KeyboardInterrupt:
-        typer.echo(f"interrupted: nothing written to {out}", err=True)
-        raise typer.Exit(130) from None
+        with stop_signals():
+            yield
+    except KeyboardInterrupt as exc:
+        signum = signal_of(exc)
+        how = "" if signum == signal.SIGINT else f" ({signal.Signals(signum).name})"
+        try:
+            typer.echo(f"interrupted{how}: nothing written to {out}", err=True)
+        except OSError:  # the terminal that was closed
+            pass
+        raise typer.Exit(128 + signum) from None
 
 
 def _check_camera_early(path: Path, camera: str) -> None:
@@ -92,39 +121,32 @@ def _check_camera_early(path: Path, camera: str) -> None:
 
 
 class FrameBars:
-    """Two rich progress bars: re-simulating (frames taken) and rendering (frames encoded)."""
+    """Two steps counted in frames, re-simulating and rendering (:class:`mhbp.view.progress.StepProgress`:
+    bars on a terminal, a line every 5 % or 10 s when piped)."""
+
+    RESIM, RENDER = "re-simulating", "rendering"
 
     def __init__(self, quiet: bool) -> None:
-        self.progress: Any = None
-        self._resim = self._render = None
-        if not quiet:
-            # deferred: command body; 'mhbp --help' stays fast
-            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+        # deferred: command body; 'mhbp --help' stays fast
+        from mhbp.view.progress import StepProgress
 
-            self.progress = Progress(TextColumn("[bold]{task.description:<14}"), BarColumn(), MofNCompleteColumn(),
-                                     TextColumn("frames"), TimeElapsedColumn(), transient=True)
+        self.progress = StepProgress(quiet=quiet)
 
     def __enter__(self) -> FrameBars:
-        if self.progress is not None:
-            self.progress.__enter__()
+        self.progress.__enter__()
         return self
 
     def __exit__(self, *exc: object) -> None:
-        if self.progress is not None:
-            self.progress.__exit__(*exc)
+        self.progress.__exit__(*exc)
 
     def start_resim(self, clock: Any) -> None:
-        if self.progress is not None:
-            self._resim = self.progress.add_task("re-simulating", total=clock.count)
+        self.progress.start(self.RESIM, clock.count)
 
     def resim_frame(self, k: int, t_ns: int, qpos: Any) -> None:
-        if self._resim is not None:
-            self.progress.update(self._resim, completed=k + 1)
+        self.progress.update(self.RESIM, k + 1)
 
     def start_render(self, frames: int) -> None:
-        if self.progress is not None:
-            self._render = self.progress.add_task("rendering", total=frames)
+        self.progress.start(self.RENDER, frames)
 
     def render_frame(self, k: int) -> None:
-        if self._render is not None:
-            self.progress.update(self._render, completed=k + 1)
+        self.progress.update(self.RENDER, k + 1)

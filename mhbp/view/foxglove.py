@@ -23,6 +23,7 @@ panel can draw e.g. ``/mhbp/reward.cumulative``. Message times are simulation ti
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 from collections.abc import Callable
@@ -44,6 +45,7 @@ from recorders.events import (
     RunStarted,
 )
 from mhbp.view.overlay import describe_action
+from mhbp.view.target import check_target, writing_error
 
 SCENE_EVERY_S = 5.0
 MIN_FPS = 30.0
@@ -217,16 +219,15 @@ def export_foxglove(
     if resim.clock.fps / resim.clock.speed < MIN_FPS:
         raise ViewError(f"{resim.clock.fps:g} frames per simulated second is below {MIN_FPS:g}",
                         hint="use --fps 30 or more")
-    out = Path(out)
-    if out.is_dir():
-        raise ViewError(f"output {out} is a directory", hint="give a file name, e.g. -o view.mcap")
-    if not out.parent.is_dir():
-        raise ViewError(f"output folder {out.parent} does not exist", hint="create it or choose another -o")
+    out = check_target(Path(out), example="view.mcap")
     partial = out.with_name(f".{out.name}.partial")
-    partial.unlink(missing_ok=True)
     model = resim.body.model
     context = foxglove.Context()
-    writer = foxglove.open_mcap(partial, allow_overwrite=True, context=context)
+    try:
+        partial.unlink(missing_ok=True)
+        writer = foxglove.open_mcap(partial, allow_overwrite=True, context=context)
+    except OSError as exc:
+        raise writing_error(out, exc) from None
     done = False
     try:
         topics = Topics(context, model)
@@ -247,12 +248,16 @@ def export_foxglove(
             i += 1
         topics.close()
         writer.close()
-        done = True
         os.replace(partial, out)
+        done = True
+    except OSError as exc:
+        raise writing_error(out, exc) from None
     finally:
         if not done:
             try:
                 writer.close()
-            finally:
+            except Exception:  # noqa: BLE001 - closing what failed; the first error is the one to report
+                pass
+            with contextlib.suppress(OSError):
                 partial.unlink(missing_ok=True)
     return ExportResult(out, resim.frames, i, out.stat().st_size, resim.frames * resim.clock.speed / resim.clock.fps)

@@ -159,7 +159,12 @@ def resimulate(
     header = reader.header
     events = list(reader.events())  # header first
     config, _ = preflight(header, str(path))
-    clock = FrameClock.for_run(run_length_ns(header, events), fps=fps, speed=speed, t_from=t_from, t_to=t_to)
+    run_ns = run_length_ns(header, events)
+    if run_ns <= 0:
+        what = "only its header" if len(events) <= 1 else f"{len(events)} events, all at 0 s"
+        raise ViewError(f"{path} holds no simulated time ({what}): there is nothing to show",
+                        hint="the log may be truncated; see 'mhbp log info' on it, or record the run again")
+    clock = FrameClock.for_run(run_ns, fps=fps, speed=speed, t_from=t_from, t_to=t_to)
     if on_start is not None:
         on_start(clock)
     sampler = FrameSampler(clock, initial_qpos(load_body(config.body.path), config), on_frame)

@@ -5,17 +5,26 @@ executed (the one whose micro-action started last, while that micro-action's tim
 out; ``idle`` otherwise); that macro-action (id, size, first calls); the last reward (value,
 source, when); the last Decision Engine cycle (number, outcome, best value). Everything comes
 from the log's events, which a successful re-simulation has just reproduced exactly.
+
+A value too wide for the overlay is wrapped over several lines at its spaces (:func:`wrap_rows`,
+with the font's real character widths), never cut; only a macro-action of very many calls ends,
+after ``MAX_LINES`` lines, with how many calls are not shown (``+7 more``).
 """
 
 from __future__ import annotations
 
 import bisect
+import re
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from recorders.events import DecisionMade, Event, FeedbackGiven, MacroActionCreated, MicroActionExecuted
 
 NS = 1_000_000_000
+LABELS = ("time", "engine", "action", "reward", "decision")
+MAX_LINES = 4
+"""Most lines one overlay value is wrapped over; the last then says how much is left out."""
 
 
 @dataclass(frozen=True)
@@ -28,23 +37,92 @@ class OverlayState:
     reward: str
     decision: str
 
+    @property
+    def values(self) -> tuple[str, ...]:
+        """The value of each of :data:`LABELS`, one line each (before wrapping)."""
+        return (f"{self.t_ns / NS:7.2f} s", self.engine, self.action, self.reward, self.decision)
+
     def columns(self) -> tuple[str, str]:
-        """``(labels, values)``: the two newline-joined columns MuJoCo's ``mjr_overlay`` draws."""
-        labels = ("time", "engine", "action", "reward", "decision")
-        values = (f"{self.t_ns / NS:7.2f} s", self.engine, self.action, self.reward, self.decision)
-        return "\n".join(labels), "\n".join(values)
+        """``(labels, values)``: the two newline-joined columns MuJoCo's ``mjr_overlay`` draws, unwrapped."""
+        return "\n".join(LABELS), "\n".join(self.values)
 
 
-def describe_action(event: MacroActionCreated, limit: int = 2, width: int = 34) -> str:
-    """``#12 x3: 0002 RArmShy, 0007 LArmElx, ...`` — a macro-action in one short line (at most ``width`` characters)."""
+def describe_action(event: MacroActionCreated) -> str:
+    """``#12 x3: 0002 RArmShy, 0007 LArmElx, 0004`` — a macro-action with every call (function
+    number and motor or sensor)."""
     parts = []
-    for call in event.calls[:limit]:
+    for call in event.calls:
         short = call.function.removeprefix("function_")
         motor = call.params.get("motor") or call.params.get("sensor")
         parts.append(f"{short} {motor}" if isinstance(motor, str) else short)
-    more = ", ..." if len(event.calls) > limit else ""
-    text = f"#{event.action_id} x{len(event.calls)}: {', '.join(parts)}{more}"
-    return text if len(text) <= width else text[: width - 3] + "..."
+    return f"#{event.action_id} x{len(event.calls)}: {', '.join(parts)}"
+
+
+def text_width(char_widths: Sequence[int]) -> Callable[[str], int]:
+    """The pixel width of a line in a font of ``char_widths`` (index = ASCII code; others as ``?``)."""
+    fallback = char_widths[ord("?")]
+    return lambda text: sum(char_widths[ord(c)] if ord(c) < len(char_widths) else fallback for c in text)
+
+
+def _fill(units: list[str], max_px: int, width: Callable[[str], int]) -> list[str]:
+    """``units`` joined into consecutive lines whose visible part is at most ``max_px`` wide (a unit
+    that does not fit on a line of its own is left on one, for the caller to cut)."""
+    lines: list[str] = []
+    current = ""
+    for unit in units:
+        if current and width((current + unit).rstrip()) > max_px:
+            lines.append(current)
+            current = ""
+        current += unit
+    lines.append(current)
+    return lines
+
+
+def _pieces(text: str, max_px: int, width: Callable[[str], int]) -> list[str]:
+    """``text`` cut into consecutive lines (trailing spaces kept, so they join back to ``text``) at
+    most ``max_px`` wide: after its commas where it can, else at spaces, else inside a word."""
+    out: list[str] = []
+    for line in _fill(re.findall(r"[^,]*,\s*|[^,]+$", text) or [text], max_px, width):
+        if width(line.rstrip()) <= max_px:
+            out.append(line)
+            continue
+        for part in _fill(re.findall(r"\S+\s*", line) or [line], max_px, width):
+            while len(part.rstrip()) > 1 and width(part.rstrip()) > max_px:
+                cut = max([n for n in range(1, len(part)) if width(part[:n]) <= max_px] or [1])
+                out.append(part[:cut])
+                part = part[cut:]
+            out.append(part)
+    return out
+
+
+def wrap(value: str, max_px: int, width: Callable[[str], int], max_lines: int = MAX_LINES) -> list[str]:
+    """``value`` over as many lines as it needs, each at most ``max_px`` wide (see :func:`_pieces`).
+    Beyond ``max_lines`` lines the last shown line ends at a comma and says how many of the
+    comma-separated items are left out: ``0007 LArmElx, +5 more``."""
+    lines = _pieces(value, max_px, width)
+    if len(lines) <= max_lines:
+        return [line.rstrip() for line in lines]
+    kept = lines[:max_lines]
+    while True:
+        line = kept[-1].rstrip()
+        left = value[len("".join(kept)):].count(",") + 1
+        note = f"{line} +{left} more" if line else f"+{left} more"
+        if not line or (line.endswith(",") and width(note) <= max_px):
+            return [k.rstrip() for k in kept[:-1]] + [note]
+        kept[-1] = re.sub(r"\S+\s*$", "", kept[-1])  # give the line's last word back to the rest
+
+
+def wrap_rows(labels: Sequence[str], values: Sequence[str], max_px: int,
+              width: Callable[[str], int]) -> tuple[str, str]:
+    """The overlay's two newline-joined columns with every value wrapped to ``max_px`` pixels; a
+    value's continuation lines have an empty label, so the columns stay aligned."""
+    out_labels: list[str] = []
+    out_values: list[str] = []
+    for label, value in zip(labels, values, strict=True):
+        lines = wrap(value, max_px, width)
+        out_labels += [label] + [""] * (len(lines) - 1)
+        out_values += lines
+    return "\n".join(out_labels), "\n".join(out_values)
 
 
 class OverlayTrack:

@@ -2,10 +2,14 @@
 
 Rendering is MuJoCo's own (:class:`mhbp.body.render.OffscreenRenderer`: OSMesa or EGL, chosen
 as ``MUJOCO_GL`` says or the first that works), with MuJoCo's text overlay (``mjr_overlay``)
-showing :class:`mhbp.view.overlay.OverlayState`. Encoding pipes raw RGB frames into the ffmpeg
-binary that ``imageio-ffmpeg`` ships (no system ffmpeg needed): ``libx264`` at a fixed quality,
-preset and thread count, bit-exact flags and no metadata, so the same frames give the same file;
-a GIF goes through ffmpeg's palette filters.
+showing :class:`mhbp.view.overlay.OverlayState`. :func:`plan_frames` decides what each frame
+shows in frame order (the free camera follows the body); the frames are then drawn by several
+processes at once (:mod:`mhbp.view.pool`, one per core by default), ``fast`` by default (no
+multisampling, shadows or reflections; ``quality="high"`` is the body's own look), and the same
+frames come out whatever the number of processes. Encoding pipes the raw RGB frames, in order,
+into the ffmpeg binary that ``imageio-ffmpeg`` ships (no system ffmpeg needed) while the next ones
+are drawn: ``libx264`` at a fixed quality, preset and thread count, bit-exact flags and no
+metadata, so the same frames give the same file; a GIF goes through ffmpeg's palette filters.
 
 The output is written to a hidden temporary file beside it (``.NAME.partial``) and renamed only
 when ffmpeg finished cleanly; an error or Ctrl-C kills ffmpeg and deletes the temporary file, so
@@ -18,23 +22,28 @@ import os
 import re
 import subprocess
 import tempfile
-from collections.abc import Callable
-from fractions import Fraction
+from collections.abc import Callable, Iterator
+from contextlib import closing
 from dataclasses import dataclass
+from fractions import Fraction
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
-from mhbp.body.render import OffscreenRenderer
+from mhbp.body.render import QUALITIES
 from mhbp.errors import ViewError, did_you_mean
 from mhbp.view.frames import Resim, pose_data
 from mhbp.view.overlay import OverlayTrack
+from mhbp.view.pool import FramePlan, RenderPool, default_workers, render_frames
+from mhbp.view.target import check_target, writing_error
 
 FREE_CAMERA = "free"
 MP4_CRF = 23
 X264_THREADS = 2
 """Fixed so the encoded bytes do not depend on the machine's core count."""
+X264_PRESETS = {"fast": "veryfast", "high": "medium"}
+"""The encoder's effort for each look: ``veryfast`` takes about 3 ms of CPU a 640x480 frame, ``medium`` 5."""
 
 
 def parse_size(text: str, *, even: bool = True) -> tuple[int, int]:
@@ -76,15 +85,11 @@ class VideoResult:
 class Encoder:
     """ffmpeg fed raw RGB frames on stdin; :meth:`finish` renames the result into place."""
 
-    def __init__(self, out: Path, size: tuple[int, int], fps: float, *, gif: bool = False) -> None:
+    def __init__(self, out: Path, size: tuple[int, int], fps: float, *, gif: bool = False, preset: str = "medium") -> None:
         # deferred: the ffmpeg binary package only when a video is written
         import imageio_ffmpeg
 
-        self.out, self.size, self.gif = Path(out), size, gif
-        if self.out.is_dir():
-            raise ViewError(f"output {self.out} is a directory", hint="give a file name, e.g. -o run.mp4")
-        if not self.out.parent.is_dir():
-            raise ViewError(f"output folder {self.out.parent} does not exist", hint="create it or choose another -o")
+        self.out, self.size, self.gif = check_target(Path(out), example="run.gif" if gif else "run.mp4"), size, gif
         self.partial = self.out.with_name(f".{self.out.name}.partial")
         width, height = size
         try:
@@ -98,7 +103,7 @@ class Encoder:
             cmd += ["-filter_complex", "split[a][b];[a]palettegen=stats_mode=full[p];[b][p]paletteuse=dither=bayer:bayer_scale=3",
                     "-loop", "0", "-f", "gif"]
         else:
-            cmd += ["-c:v", "libx264", "-preset", "medium", "-crf", str(MP4_CRF), "-pix_fmt", "yuv420p",
+            cmd += ["-c:v", "libx264", "-preset", preset, "-crf", str(MP4_CRF), "-pix_fmt", "yuv420p",
                     "-threads", str(X264_THREADS), "-movflags", "+faststart", "-f", "mp4"]
         cmd += ["-map_metadata", "-1", "-fflags", "+bitexact", "-flags:v", "+bitexact", str(self.partial)]
         self._stderr = tempfile.TemporaryFile()
@@ -112,7 +117,7 @@ class Encoder:
             raise ValueError(f"frame of shape {rgb.shape} {rgb.dtype}, expected {(self.size[1], self.size[0], 3)} uint8")
         assert self._proc.stdin is not None
         try:
-            self._proc.stdin.write(np.ascontiguousarray(rgb).tobytes())
+            self._proc.stdin.write(np.ascontiguousarray(rgb).data)
         except BrokenPipeError:
             raise ViewError(f"ffmpeg stopped while writing {self.out}: {self._error_text()}") from None
         self.frames += 1
@@ -125,7 +130,11 @@ class Encoder:
             message = f"ffmpeg could not write {self.out} (exit {code}): {self._error_text()}"
             self.abort()
             raise ViewError(message)
-        os.replace(self.partial, self.out)
+        try:
+            os.replace(self.partial, self.out)
+        except OSError as exc:
+            self.abort()
+            raise writing_error(self.out, exc) from None
         self._stderr.close()
 
     def abort(self) -> None:
@@ -139,7 +148,10 @@ class Encoder:
                     stream.close()
             except OSError:
                 pass
-        self.partial.unlink(missing_ok=True)
+        try:
+            self.partial.unlink(missing_ok=True)
+        except OSError:  # a folder that does not take it never held it
+            pass
         self._stderr.close()
 
     def _error_text(self) -> str:
@@ -190,29 +202,52 @@ def font_scale_for(height: int) -> int:
     return 50 if height < 600 else 100 if height < 1200 else 150
 
 
-def frame_pictures(resim: Resim, size: tuple[int, int], camera: str = FREE_CAMERA, *, overlay: bool = True):
-    """Yield ``(k, rgb)`` for every frame of ``resim``: the pose rendered offscreen, with the overlay."""
+def plan_frames(resim: Resim, size: tuple[int, int], camera: str = FREE_CAMERA, *, overlay: bool = True,
+                quality: str = "fast") -> FramePlan:
+    """What every frame of ``resim`` shows: the pose, where the camera looks (a free camera follows
+    the body, frame after frame) and the overlay's values, decided here in frame order."""
     model = resim.body.model
     check_camera(model, camera)
+    check_quality(quality)
     width, height = size
     # the picture may be larger than the model's own offscreen buffer: this model only renders
     model.vis.global_.offwidth = max(int(model.vis.global_.offwidth), width)
     model.vis.global_.offheight = max(int(model.vis.global_.offheight), height)
-    track = OverlayTrack.from_header(resim.events, resim.header)
-    data = mujoco.MjData(model)
-    follow: Follower | None = None
+    values = None
+    if overlay:
+        track = OverlayTrack.from_header(resim.events, resim.header)
+        values = [track.at(resim.clock.time_of(k)).values for k in range(resim.frames)]
+    lookat, distance, azimuth, elevation = None, 0.0, 0.0, 0.0
     if camera == FREE_CAMERA:
-        view: str | mujoco.MjvCamera = framing_camera(model, pose_data(model, resim.qpos[0], data), width / height)
+        data = mujoco.MjData(model)
+        view = framing_camera(model, pose_data(model, resim.qpos[0], data), width / height)
         follow = Follower(model, data, view)
-    else:
-        view = camera
-    with OffscreenRenderer(model, width, height, font_scale=font_scale_for(height)) as renderer:
+        lookat = np.empty((resim.frames, 3))
         for k in range(resim.frames):
-            pose_data(model, resim.qpos[k], data)
-            if follow is not None:
-                follow.update(data)
-            text = track.at(resim.clock.time_of(k)).columns() if overlay else None
-            yield k, renderer.render(data, view, text)
+            follow.update(pose_data(model, resim.qpos[k], data))
+            lookat[k] = view.lookat
+        distance, azimuth, elevation = float(view.distance), float(view.azimuth), float(view.elevation)
+    return FramePlan(model, size, np.asarray(resim.qpos), camera, lookat, distance, azimuth, elevation, values,
+                     font_scale_for(height), quality)
+
+
+def check_quality(quality: str) -> str:
+    if quality not in QUALITIES:
+        raise ViewError(f"--quality {quality!r} is not one of {', '.join(QUALITIES)}{did_you_mean(quality, QUALITIES)}",
+                        hint="'fast' (no multisampling, shadows or reflections) or 'high' (the body's own look)")
+    return quality
+
+
+def frame_pictures(resim: Resim, size: tuple[int, int], camera: str = FREE_CAMERA, *, overlay: bool = True,
+                   quality: str = "fast", workers: int | None = None,
+                   pool: RenderPool | None = None) -> Iterator[tuple[int, np.ndarray]]:
+    """Yield ``(k, rgb)`` for every frame of ``resim`` in order: the pose rendered offscreen, with
+    the overlay, by ``pool`` (started earlier) or else ``workers`` processes (default: one per
+    core). ``rgb`` is valid until the next frame."""
+    plan = plan_frames(resim, size, camera, overlay=overlay, quality=quality)
+    frames = pool.frames(plan) if pool is not None else render_frames(plan, default_workers() if workers is None else workers)
+    with closing(frames):
+        yield from frames
 
 
 class Follower:
@@ -246,12 +281,18 @@ def render_video(
     camera: str = FREE_CAMERA,
     gif: bool = False,
     overlay: bool = True,
+    quality: str = "fast",
+    workers: int | None = None,
+    pool: RenderPool | None = None,
     on_frame: Callable[[int], None] | None = None,
 ) -> VideoResult:
-    """Render every frame of ``resim`` and encode it into ``out`` (MP4, or GIF with ``gif``)."""
+    """Render every frame of ``resim`` (with ``pool``, else ``workers`` processes, default one per
+    core) and encode it into ``out`` (MP4, or GIF with ``gif``) while the next frames are drawn."""
     check_camera(resim.body.model, camera)
-    with Encoder(out, size, resim.clock.fps, gif=gif) as encoder:
-        for k, rgb in frame_pictures(resim, size, camera, overlay=overlay):
+    check_quality(quality)
+    pictures = frame_pictures(resim, size, camera, overlay=overlay, quality=quality, workers=workers, pool=pool)
+    with Encoder(out, size, resim.clock.fps, gif=gif, preset=X264_PRESETS[quality]) as encoder, closing(pictures):
+        for k, rgb in pictures:
             encoder.write(rgb)
             if on_frame is not None:
                 on_frame(k)

@@ -1,16 +1,20 @@
 """``mhbp render`` on shipped logs (real MuJoCo re-simulation, real Neo4j, real ffmpeg): frame count,
-content, where the arm moves and where it rests, determinism, no half-written files, GIF, CLI."""
+content, where the arm moves and where it rests, determinism (also across the number of rendering
+processes), the two looks, the overlay wrapped in the real font, no half-written files, GIF, CLI."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import imageio_ffmpeg
 import numpy as np
 import pytest
 from mhbp.paths import LOGS_DIR
-from mhbp.view.frames import pose_data, resimulate
-from mhbp.view.video import render_video
+from mhbp.view.frames import Resim, pose_data, resimulate
+from mhbp.view.overlay import LABELS, MAX_LINES
+from mhbp.view.pool import FrameDrawer
+from mhbp.view.video import frame_pictures, plan_frames, render_video
 from tests.harness import invoke, run, spawn
 
 pytestmark = pytest.mark.slow  # renders hundreds of frames with software OpenGL
@@ -70,6 +74,60 @@ def test_frames_differ_where_the_arm_moves_and_match_where_it_rests(exp10, tmp_p
     assert min(changed[k] for k in moving) >= 10, [changed[k] for k in moving]
 
 
+def _first(resim: Resim, frames: int) -> Resim:
+    """``resim`` cut to its first ``frames`` frames."""
+    return Resim(resim.path, resim.header, resim.events, resim.body, resim.clock, resim.times_ns[:frames],
+                 resim.qpos[:frames], resim.notes)
+
+
+@pytest.mark.parametrize("quality", ["fast", "high"])
+def test_frames_are_the_same_whatever_the_number_of_processes(exp10, quality: str) -> None:
+    """One process draws every frame, or three share them (each every third frame, its own GL context)."""
+    clip = _first(exp10, 40)  # the arm moves in these four seconds: the frames differ from each other
+    one = np.array([rgb.copy() for _, rgb in frame_pictures(clip, SIZE, quality=quality, workers=1)])
+    three = np.array([rgb.copy() for _, rgb in frame_pictures(clip, SIZE, quality=quality, workers=3)])
+    assert one.shape == (40, SIZE[1], SIZE[0], 3)
+    assert len({frame.tobytes() for frame in one}) > 10, "the clip's frames are not all alike"
+    differing = [k for k in range(40) if not np.array_equal(one[k], three[k])]
+    assert differing == [], f"frames {differing} differ between 1 and 3 processes"
+
+
+def test_videos_are_byte_identical_whatever_the_number_of_processes(exp10, tmp_path) -> None:
+    clip = _first(exp10, 30)
+    render_video(clip, tmp_path / "one.mp4", size=SIZE, workers=1)
+    render_video(clip, tmp_path / "two.mp4", size=SIZE, workers=2)
+    assert (tmp_path / "one.mp4").read_bytes() == (tmp_path / "two.mp4").read_bytes()
+
+
+def test_the_fast_look_is_the_default_and_high_is_the_bodys_own(exp10) -> None:
+    clip = _first(exp10, 2)
+    default = [rgb.copy() for _, rgb in frame_pictures(clip, SIZE, workers=1)]
+    fast = [rgb.copy() for _, rgb in frame_pictures(clip, SIZE, quality="fast", workers=1)]
+    high = [rgb.copy() for _, rgb in frame_pictures(clip, SIZE, quality="high", workers=1)]
+    assert all(np.array_equal(a, b) for a, b in zip(default, fast))
+    # multisampling smooths the body's edges: some pixels differ, most do not
+    changed = (np.abs(high[0].astype(int) - fast[0].astype(int)).max(axis=2) > 0).mean()
+    assert 0.001 < changed < 0.5, changed
+
+
+def test_the_overlay_wraps_a_long_macro_action_in_the_real_font(exp10) -> None:
+    plan = plan_frames(_first(exp10, 1), (320, 240))
+    action = "#12 x9: " + ", ".join(f"000{i % 8 + 1} RArmShx" for i in range(9))
+    drawer = FrameDrawer(plan)
+    try:
+        labels, values = drawer.overlay_text(("   1.00 s", "brainstorm", action, "+10 (tutor) at 0.50 s", "-"))
+        widths = [drawer.text_width(line) for line in values.split("\n")]
+        budget = drawer.value_px
+    finally:
+        drawer.close()
+    label_lines, value_lines = labels.split("\n"), values.split("\n")
+    assert len(label_lines) == len(value_lines) and [x for x in label_lines if x] == list(LABELS)
+    action_lines = value_lines[2:2 + 1 + label_lines[3:].index("reward")]
+    assert 2 <= len(action_lines) <= MAX_LINES and max(widths) <= budget < 320
+    assert not any("..." in line for line in value_lines)
+    assert action_lines[0].startswith("#12 x9: 0001 RArmShx,") and action_lines[-1].endswith(" more")
+
+
 def test_an_interrupted_render_leaves_no_file(exp10, tmp_path) -> None:
     out = tmp_path / "cut.mp4"
 
@@ -78,8 +136,25 @@ def test_an_interrupted_render_leaves_no_file(exp10, tmp_path) -> None:
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        render_video(exp10, out, size=SIZE, on_frame=interrupt)
+        render_video(exp10, out, size=SIZE, workers=2, on_frame=interrupt)
     assert list(tmp_path.iterdir()) == []
+    assert render_workers_of(os.getpid()) == [], "the rendering processes were stopped"
+
+
+def render_workers_of(parent: int) -> list[int]:
+    """Process ids of the rendering processes (``python -m mhbp.view._worker``) whose parent is ``parent``."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            ppid = int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            cmdline = (entry / "cmdline").read_bytes().split(b"\0")
+        except (OSError, IndexError, ValueError):
+            continue
+        if ppid == parent and b"mhbp.view._worker" in cmdline:
+            found.append(int(entry.name))
+    return found
 
 
 def test_gif_preview(exp10, tmp_path) -> None:

@@ -10,7 +10,7 @@ from mhbp.errors import ViewError
 from mhbp.view.foxglove import JSON_SCHEMAS, OUTCOMES, EventMessages
 from mhbp.view.frames import FrameClock
 from mhbp.view.layout import LAYOUT_PATH, layout_json
-from mhbp.view.overlay import OverlayTrack, describe_action
+from mhbp.view.overlay import LABELS, MAX_LINES, OverlayTrack, describe_action, text_width, wrap, wrap_rows
 from mhbp.view.video import parse_size
 from recorders.events import (
     CandidatePath,
@@ -93,10 +93,39 @@ def test_overlay_names_the_acting_engine_its_action_the_last_reward_and_decision
     assert values.split("\n")[0].strip() == "4.00 s"
 
 
-def test_describe_action_is_short() -> None:
+def test_describe_action_names_every_call() -> None:
     text = describe_action(_macro(0, 12, "brainstorm", 9))
-    assert text.startswith("#12 x9: 0002 RArmShx, 0002 RArm") and len(text) == 34 and text.endswith("...")
+    assert text == "#12 x9: " + ", ".join(["0002 RArmShx"] * 9)
     assert describe_action(_macro(0, 5, "babbling", 1)) == "#5 x1: 0002 RArmShx"
+
+
+MONO = text_width([9] * 128)
+"""A font of 9-pixel characters."""
+
+
+def test_a_long_value_wraps_at_its_commas_instead_of_being_cut() -> None:
+    value = describe_action(_macro(0, 12, "brainstorm", 4))  # 8 + 4 x 12 + 3 x 2 = 62 characters
+    lines = wrap(value, 30 * 9, MONO)
+    assert lines == ["#12 x4: 0002 RArmShx,", "0002 RArmShx, 0002 RArmShx,", "0002 RArmShx"]
+    assert " ".join(lines) == value and all(MONO(line) <= 30 * 9 for line in lines)
+    assert not any("..." in line or "\u2026" in line for line in lines)
+    assert wrap("short", 100, MONO) == ["short"] and wrap("", 100, MONO) == [""]
+    assert wrap("abcdefghij", 4 * 9, MONO) == ["abcd", "efgh", "ij"]  # a word wider than a line is broken inside
+
+
+def test_a_value_beyond_the_line_cap_says_how_many_items_are_left_out() -> None:
+    value = describe_action(_macro(0, 7, "babbling", 12))
+    lines = wrap(value, 30 * 9, MONO)
+    assert len(lines) == MAX_LINES and all(MONO(line) <= 30 * 9 for line in lines)
+    shown = " ".join(lines).count("0002 RArmShx")
+    assert lines[-1].endswith(f" +{12 - shown} more") and lines[-1].split(" +")[0].endswith(",")
+
+
+def test_wrapped_rows_keep_labels_and_values_aligned() -> None:
+    labels, values = wrap_rows(LABELS, ("   1.00 s", "babbling", describe_action(_macro(0, 3, "babbling", 3)), "-", "-"),
+                               20 * 9, MONO)
+    assert labels.split("\n") == ["time", "engine", "action", "", "", "reward", "decision"]
+    assert values.split("\n") == ["   1.00 s", "babbling", "#3 x3: 0002 RArmShx,", "0002 RArmShx,", "0002 RArmShx", "-", "-"]
 
 
 def test_events_become_plottable_numbers_and_log_lines() -> None:
