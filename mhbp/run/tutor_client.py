@@ -33,7 +33,7 @@ def send_reward(value: float, note: str = "", *, announce: Path | None = None, r
     failure: OSError | None = None
     for attempt in range(ATTEMPTS):
         try:
-            reply = _exchange(port, message, timeout)
+            reply = exchange(port, message, timeout)
             break
         except OSError as exc:  # refused, reset or timed out: the same message again (same id)
             failure = exc
@@ -55,8 +55,9 @@ def send_reward(value: float, note: str = "", *, announce: Path | None = None, r
     return answer
 
 
-def _exchange(port: int, message: bytes, timeout: float) -> bytes:
-    """Send ``message`` on a new connection and read the answer (to its newline or EOF) within ``timeout``."""
+def exchange(port: int, message: bytes, timeout: float) -> bytes:
+    """Send ``message`` on a new connection to the recording's tutor socket at ``port`` and read the
+    answer (to its newline or EOF) within ``timeout`` (also what the Foxglove view forwards through)."""
     deadline = time.monotonic() + timeout
     with socket.create_connection(("127.0.0.1", port), timeout=timeout) as conn:
         conn.sendall(message)

@@ -16,6 +16,8 @@ topic              schema                     what
 ``/mhbp/tutor``    ``mhbp.TutorInput`` (JSON)  the tutor's rewards and refused messages
 =================  =========================  ================================================
 
+A live view (:mod:`mhbp.view.live`) also takes rewards a client publishes on ``/mhbp/tutor/reward``.
+
 The Foxglove types are the SDK's well-known schemas (protobuf, as the SDK encodes them); the
 three number topics are JSON with a JSON Schema each (:data:`JSON_SCHEMAS`), so Foxglove's Plot
 panel can draw e.g. ``/mhbp/reward.cumulative``. Message times are simulation time (ns).

@@ -9,7 +9,9 @@ import pytest
 from mhbp.errors import ViewError
 from mhbp.view.foxglove import JSON_SCHEMAS, OUTCOMES, EventMessages
 from mhbp.view.frames import FrameClock
-from mhbp.view.layout import LAYOUT_PATH, layout_json
+from mhbp.run.tutor_protocol import MAX_MESSAGE_BYTES, TutorRejected, TutorReward, parse_message
+from mhbp.view.layout import LAYOUT_PATH, TUTOR_TOPIC, layout_json
+from mhbp.view.live import view_message
 from mhbp.view.overlay import LABELS, MAX_LINES, OverlayTrack, describe_action, text_width, wrap, wrap_rows
 from mhbp.view.video import parse_size
 from recorders.events import (
@@ -180,6 +182,25 @@ def test_shipped_layout_is_the_generated_one_with_3d_plot_and_log() -> None:
     plotted = {path["value"] for p in panels if p["panelType"] == "Plot" for path in p["config"]["paths"]}
     assert {"/mhbp/reward.value", "/mhbp/reward.cumulative", "/mhbp/decision.outcome_code"} <= plotted
     assert kinds["Log"]["config"]["topicToRender"] == "/mhbp/log"
+    publish = [p["config"] for p in panels if p["panelType"] == "Publish"]
+    assert [c["topicName"] for c in publish] == [TUTOR_TOPIC, TUTOR_TOPIC]
+    # what each button sends is a reward the recording accepts once this process adds the run's token
+    sent = [parse_message(view_message(c["value"].encode(), "tok"), "tok") for c in publish]
+    assert sent == [TutorReward(10.0, "from Foxglove"), TutorReward(-10.0, "from Foxglove")]
+
+
+def test_a_published_payload_becomes_a_tutor_message_or_goes_as_it_came() -> None:
+    """The view adds the run's token (over any the client sent) and the type; what is not a JSON
+    object goes unchanged, so the recording refuses it with its own reason."""
+    assert parse_message(view_message(b'{"value": 3, "note": "ok", "token": "guess"}', "tok"), "tok") == TutorReward(3.0, "ok")
+    for raw, reason in ((b"not json", "not JSON"), (b"[1, 2]", "not a JSON object"), (b"\xff\xfe", "not UTF-8")):
+        assert view_message(raw, "tok") == raw
+        rejected = parse_message(view_message(raw, "tok"), "tok")
+        assert isinstance(rejected, TutorRejected) and reason in rejected.reason
+    bad = parse_message(view_message(b'{"value": "ten"}', "tok"), "tok")
+    assert isinstance(bad, TutorRejected) and "'value' must be a number" in bad.reason and "tok" not in bad.reason
+    huge = view_message(b'{"value": 1, "note": "' + b"x" * 10_000 + b'"}', "tok")
+    assert len(huge) == MAX_MESSAGE_BYTES + 1 and "oversized" in parse_message(huge, "tok").reason
 
 
 def test_free_camera_follows_a_body_that_moves_away_but_not_one_that_moves_a_little() -> None:
