@@ -14,7 +14,9 @@ For one shipped log (default experiment-10, 60 s) in one run, side by side:
   update, render, overlay, readPixels — which holds the rasterizing that OpenGL defers until the
   pixels are read — and copy), for both looks; and the encoder's CPU per frame for both presets;
 * unless ``--no-cli``: the real command, ``mhbp render LOG -o … -q``, end to end (imports,
-  re-simulation, rendering, encoding), against the target of one wall second per simulated second;
+  re-simulation, rendering, encoding), against the target of one wall second per simulated second,
+  and the CPU seconds it took (with its rendering processes and ffmpeg) per core: on a busy machine
+  the wall time says little, the CPU per core is about what an idle one would take;
 * unless ``--no-export``: the Foxglove export of the whole run at 30 Hz (wall time, bytes per
   simulated minute).
 
@@ -180,12 +182,15 @@ def main() -> None:
                 cmd = [str(Path(sys.executable).with_name("mhbp")), "render", str(path), "-o", str(video), "-q"]
                 if args.to is not None:
                     cmd += ["--to", str(args.to)]
-                t0 = time.perf_counter()
+                child0, t0 = _children_cpu(), time.perf_counter()
                 subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
                 out["cli_s"] = time.perf_counter() - t0
+                out["cli_cpu_s"] = _children_cpu() - child0  # the command, its rendering processes and ffmpeg
+                out["cli_cpu_per_core_s"] = out["cli_cpu_s"] / out["cores"]
                 out["cli_target_met"] = out["cli_s"] <= out["window_s"]
                 print(f"'mhbp render {path.name} -o … -q': {out['cli_s']:.1f} s wall for {out['window_s']:.0f} simulated s "
-                      f"(target ≤ {out['window_s']:.0f} s: {'met' if out['cli_target_met'] else 'not met'} at this load)")
+                      f"(target ≤ {out['window_s']:.0f} s: {'met' if out['cli_target_met'] else 'not met'} at this load); "
+                      f"{out['cli_cpu_s']:.1f} CPU s = {out['cli_cpu_per_core_s']:.1f} s on each of {out['cores']} idle cores")
 
             if not args.no_export:
                 whole = resim if args.to is None and args.fps == 30.0 else resimulate(path, fps=30.0, **db)
