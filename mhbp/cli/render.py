@@ -37,7 +37,7 @@ def render_command(
     no_overlay: bool = typer.Option(False, "--no-overlay", help="Leave out the text overlay (time, engine, macro-action, reward, decision)."),
     quality: str = typer.Option(
         "fast", "--quality",
-        help="'fast' (no multisampling, shadows or reflections: about three times faster in software OpenGL) or 'high' (the body's own look).",
+        help="'fast' (no multisampling, shadows or reflections: about 2.5 times faster in software OpenGL) or 'high' (the body's own look).",
     ),
     workers: int = typer.Option(None, "--workers", help="Processes that draw frames at once (default: one per core); the video is the same for any number."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress; print only the result."),

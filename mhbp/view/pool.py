@@ -3,8 +3,8 @@
 A :class:`FramePlan` says everything a frame shows — the pose, where the camera looks, the overlay's
 text — decided in frame order in the calling process, so any frame can be drawn by any process
 and the pictures are the same however many draw them. :func:`render_frames` starts ``workers``
-processes (``python -m mhbp.view._worker``: fresh interpreters, no inherited GL state or threads,
-nothing of the caller's ``__main__`` run again); worker ``i`` draws frames
+processes (:data:`WORKER_CODE` in fresh interpreters: no inherited GL state or threads, nothing of
+the caller's ``__main__`` run again); worker ``i`` draws frames
 ``i, i + n, i + 2n, …`` into its slots of one shared buffer (a file in ``/dev/shm``, unlinked as
 soon as every worker has mapped it) and says which slot holds which frame; the caller gets the
 frames in order (to encode them while the next ones are drawn) and each slot goes back to its
@@ -42,6 +42,9 @@ SLOTS = 3
 MAX_WORKERS = 8
 OVERLAY_WIDTH = 0.6
 """Widest the text overlay gets, as a share of the picture's width (the body stands right of it)."""
+WORKER_CODE = "import sys; sys.path.append(sys.argv[2]); from mhbp.view.pool import serve; serve(int(sys.argv[1]))"
+"""What a rendering process runs (``python -c``): its connection's descriptor is ``argv[1]``; ``argv[2]``,
+the folder this package was imported from, is a last resort for finding it."""
 MIN_VALUE_CHARS = 24
 """In a small picture an overlay value's line may still hold this many digits (as far as the picture allows)."""
 
@@ -157,8 +160,8 @@ class _Job:
 
 
 def serve(fd: int) -> None:
-    """A rendering process (``python -m mhbp.view._worker FD``): take one job from the socket ``fd``,
-    draw its frames into its slots, one message per frame."""
+    """A rendering process (:data:`WORKER_CODE`): take one job from the socket ``fd``, draw its
+    frames into its slots, one message per frame."""
     # deferred: the connection's framing, only in a worker and its caller
     from multiprocessing.connection import Connection
 
@@ -250,8 +253,7 @@ class RenderPool:
         self.workers = check_workers(workers)
         env = dict(os.environ)
         env.setdefault("LP_NUM_THREADS", str(max(1, default_workers() // self.workers)))
-        here = str(Path(mhbp.__file__).resolve().parent.parent)  # the workers import this very package
-        env["PYTHONPATH"] = os.pathsep.join([here, *filter(None, [env.get("PYTHONPATH")])])
+        here = str(Path(mhbp.__file__).resolve().parent.parent)
         self._conns: list[Any] = []
         self._procs: list[subprocess.Popen] = []
         self._used = False
@@ -259,7 +261,7 @@ class RenderPool:
             for _ in range(self.workers):
                 mine, theirs = socket.socketpair()
                 try:
-                    proc = subprocess.Popen([sys.executable, "-m", "mhbp.view._worker", str(theirs.fileno())],
+                    proc = subprocess.Popen([sys.executable, "-c", WORKER_CODE, str(theirs.fileno()), here],
                                             pass_fds=(theirs.fileno(),), env=env, stdin=subprocess.DEVNULL,
                                             start_new_session=True)
                 finally:

@@ -13,7 +13,7 @@ import pytest
 from mhbp.paths import LOGS_DIR
 from mhbp.view.frames import Resim, pose_data, resimulate
 from mhbp.view.overlay import LABELS, MAX_LINES
-from mhbp.view.pool import FrameDrawer
+from mhbp.view.pool import WORKER_CODE, FrameDrawer
 from mhbp.view.video import frame_pictures, plan_frames, render_video
 from tests.harness import invoke, run, spawn
 
@@ -142,7 +142,7 @@ def test_an_interrupted_render_leaves_no_file(exp10, tmp_path) -> None:
 
 
 def render_workers_of(parent: int) -> list[int]:
-    """Process ids of the rendering processes (``python -m mhbp.view._worker``) whose parent is ``parent``."""
+    """Process ids of the rendering processes (:data:`~mhbp.view.pool.WORKER_CODE`) whose parent is ``parent``."""
     found = []
     for entry in Path("/proc").iterdir():
         if not entry.name.isdigit():
@@ -152,7 +152,7 @@ def render_workers_of(parent: int) -> list[int]:
             cmdline = (entry / "cmdline").read_bytes().split(b"\0")
         except (OSError, IndexError, ValueError):
             continue
-        if ppid == parent and b"mhbp.view._worker" in cmdline:
+        if ppid == parent and WORKER_CODE.encode() in cmdline:
             found.append(int(entry.name))
     return found
 
