@@ -224,13 +224,30 @@ def _receive(conn: Any, proc: subprocess.Popen) -> tuple:
     return message
 
 
+def _reserved_file(size: int) -> tuple[int, str]:
+    """A new file of ``size`` bytes whose space is reserved (a full ``/dev/shm`` would otherwise kill
+    the process writing into its mapping): in ``/dev/shm``, else in the temporary folder."""
+    problem: OSError | None = None
+    for folder in ("/dev/shm", None):
+        if folder is not None and not (os.path.isdir(folder) and os.access(folder, os.W_OK)):
+            continue
+        fd, name = tempfile.mkstemp(prefix="mhbp-frames-", dir=folder)
+        try:
+            os.posix_fallocate(fd, 0, size)
+            return fd, name
+        except OSError as exc:
+            problem = exc
+            os.close(fd)
+            Path(name).unlink(missing_ok=True)
+    raise ViewError(f"no room for {size / 1e6:.0f} MB of frames in /dev/shm or {tempfile.gettempdir()}: {problem}",
+                    hint="free some space, or choose a smaller --size or fewer --workers")
+
+
 @contextlib.contextmanager
 def _shared_buffer(size: int) -> Iterator[tuple[str, mmap.mmap]]:
-    """A file of ``size`` bytes in ``/dev/shm`` (else the temporary folder), mapped; removed at the end."""
-    folder = "/dev/shm" if os.path.isdir("/dev/shm") and os.access("/dev/shm", os.W_OK) else None
-    fd, name = tempfile.mkstemp(prefix="mhbp-frames-", dir=folder)
+    """A file of ``size`` bytes (:func:`_reserved_file`), mapped; removed at the end."""
+    fd, name = _reserved_file(size)
     try:
-        os.ftruncate(fd, size)
         shared = mmap.mmap(fd, size)
         try:
             yield name, shared
