@@ -5,8 +5,8 @@ text — decided in frame order in the calling process, so any frame can be draw
 and the pictures are the same however many draw them. :func:`render_frames` starts ``workers``
 processes (:data:`WORKER_CODE` in fresh interpreters: no inherited GL state or threads, nothing of
 the caller's ``__main__`` run again); worker ``i`` draws frames
-``i, i + n, i + 2n, …`` into its slots of one shared buffer (a file in ``/dev/shm``, unlinked as
-soon as every worker has mapped it) and says which slot holds which frame; the caller gets the
+``i, i + n, i + 2n, …`` into its slots of one shared buffer (a memfd, handed to the workers over
+their sockets: no name that could be left behind) and says which slot holds which frame; the caller gets the
 frames in order (to encode them while the next ones are drawn) and each slot goes back to its
 worker once the caller is done with it.
 
@@ -155,8 +155,8 @@ class FrameDrawer:
 class _Job:
     plan: FramePlan
     """This worker's frames only."""
-    buffer: str
     first_slot: int
+    """Where this worker's slots start in the shared buffer (sent with the job, as a descriptor)."""
 
 
 def serve(fd: int) -> None:
@@ -165,7 +165,8 @@ def serve(fd: int) -> None:
     # deferred: the connection's framing, only in a worker and its caller
     from multiprocessing.connection import Connection
 
-    conn = Connection(fd)
+    channel = socket.socket(fileno=fd)
+    conn = Connection(os.dup(fd))
     drawer = None
     try:
         # deferred: imported before the job arrives, while the caller still re-simulates
@@ -173,13 +174,14 @@ def serve(fd: int) -> None:
 
         import mhbp.body.render  # noqa: F401  # deferred: as MuJoCo, before the job
 
+        _, fds, _, _ = socket.recv_fds(channel, 1, 1)  # the shared buffer (nothing when no job follows)
         job: _Job | None = conn.recv()
         if job is None:  # more workers were started than there are frames
             return
         width, height = job.plan.size
         frame_bytes = width * height * 3
-        with open(job.buffer, "r+b") as fh:
-            shared = mmap.mmap(fh.fileno(), 0)
+        shared = mmap.mmap(fds[0], 0)
+        os.close(fds[0])
         drawer = FrameDrawer(job.plan)
         conn.send(("ready",))
         credits = SLOTS
@@ -202,6 +204,7 @@ def serve(fd: int) -> None:
         if drawer is not None:
             drawer.close()
         conn.close()
+        channel.close()
 
 
 def _raise_from(kind: str, message: str, hint: str | None) -> None:
@@ -224,39 +227,38 @@ def _receive(conn: Any, proc: subprocess.Popen) -> tuple:
     return message
 
 
-def _reserved_file(size: int) -> tuple[int, str]:
-    """A new file of ``size`` bytes whose space is reserved (a full ``/dev/shm`` would otherwise kill
-    the process writing into its mapping): in ``/dev/shm``, else in the temporary folder."""
+def _reserved_memory(size: int) -> int:
+    """A descriptor of ``size`` bytes of memory no name points to (nothing is left behind whatever
+    ends the process), with its space reserved (a full one would otherwise kill the process writing
+    into its mapping): a memfd, else an unnamed file in the temporary folder."""
     problem: OSError | None = None
-    for folder in ("/dev/shm", None):
-        if folder is not None and not (os.path.isdir(folder) and os.access(folder, os.W_OK)):
-            continue
-        fd, name = tempfile.mkstemp(prefix="mhbp-frames-", dir=folder)
+    makers = [lambda: os.memfd_create("mhbp-frames")] if hasattr(os, "memfd_create") else []
+    makers.append(lambda: os.dup(tempfile.TemporaryFile().fileno()))
+    for make in makers:
+        fd = make()
         try:
             os.posix_fallocate(fd, 0, size)
-            return fd, name
+            return fd
         except OSError as exc:
             problem = exc
             os.close(fd)
-            Path(name).unlink(missing_ok=True)
-    raise ViewError(f"no room for {size / 1e6:.0f} MB of frames in /dev/shm or {tempfile.gettempdir()}: {problem}",
+    raise ViewError(f"no room for {size / 1e6:.0f} MB of frames in memory or in {tempfile.gettempdir()}: {problem}",
                     hint="free some space, or choose a smaller --size or fewer --workers")
 
 
 @contextlib.contextmanager
-def _shared_buffer(size: int) -> Iterator[tuple[str, mmap.mmap]]:
-    """A file of ``size`` bytes (:func:`_reserved_file`), mapped; removed at the end."""
-    fd, name = _reserved_file(size)
+def _shared_buffer(size: int) -> Iterator[tuple[int, mmap.mmap]]:
+    """:func:`_reserved_memory` of ``size`` bytes and its mapping, both closed at the end."""
+    fd = _reserved_memory(size)
     try:
         shared = mmap.mmap(fd, size)
         try:
-            yield name, shared
+            yield fd, shared
         finally:
             with contextlib.suppress(BufferError):  # a caller still holds a frame: unmapped when it lets go
                 shared.close()
     finally:
         os.close(fd)
-        Path(name).unlink(missing_ok=True)
 
 
 class RenderPool:
@@ -272,6 +274,7 @@ class RenderPool:
         env.setdefault("LP_NUM_THREADS", str(max(1, default_workers() // self.workers)))
         here = str(Path(mhbp.__file__).resolve().parent.parent)
         self._conns: list[Any] = []
+        self._sockets: list[socket.socket] = []
         self._procs: list[subprocess.Popen] = []
         self._used = False
         try:
@@ -283,7 +286,8 @@ class RenderPool:
                                             start_new_session=True)
                 finally:
                     theirs.close()
-                self._conns.append(Connection(mine.detach()))
+                self._sockets.append(mine)
+                self._conns.append(Connection(os.dup(mine.fileno())))
                 self._procs.append(proc)
         except BaseException:
             self.close()
@@ -301,15 +305,13 @@ class RenderPool:
         frame_bytes = width * height * 3
         conns, procs = self._conns[:n], self._procs[:n]
         done = False
-        with _shared_buffer(n * SLOTS * frame_bytes) as (name, shared):
+        with _shared_buffer(n * SLOTS * frame_bytes) as (fd, shared):
             try:
-                for conn in self._conns[n:]:
-                    conn.send(None)
-                for i, conn in enumerate(conns):
-                    conn.send(_Job(plan.part(i, n), name, i * SLOTS))
+                for i, (sock, conn) in enumerate(zip(self._sockets, self._conns)):
+                    socket.send_fds(sock, [b"b"], [fd] if i < n else [])
+                    conn.send(_Job(plan.part(i, n), i * SLOTS) if i < n else None)
                 for conn, proc in zip(conns, procs):
                     _receive(conn, proc)  # ("ready",): the worker has mapped the buffer and made its GL context
-                Path(name).unlink(missing_ok=True)
                 for k in range(plan.frames):
                     w = k % n
                     _, j, slot = _receive(conns[w], procs[w])
@@ -326,6 +328,8 @@ class RenderPool:
         """End the workers: let them finish closing their GL context (``wait``), else kill them."""
         for conn in self._conns:
             conn.close()
+        for sock in self._sockets:
+            sock.close()
         for proc in self._procs:
             if wait:
                 with contextlib.suppress(subprocess.TimeoutExpired):
@@ -333,7 +337,7 @@ class RenderPool:
             if proc.poll() is None:
                 proc.kill()
             proc.wait()
-        self._conns, self._procs = [], []
+        self._conns, self._sockets, self._procs = [], [], []
 
     def __enter__(self) -> RenderPool:
         return self
