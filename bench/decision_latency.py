@@ -189,7 +189,7 @@ def main() -> int:
                 task = progress.add_task("grow", total=size)
                 reached = growth.grow_to(size, progress, task, deadline)
             built = time.perf_counter() - began
-            ctx = EngineContext(config=config, rng=np.random.default_rng(0), graph=None, body=None,  # type: ignore[arg-type]
+            ctx = EngineContext(config=config, rng=np.random.default_rng(0), body=None,  # type: ignore[arg-type]
                                 ids=IdCounter(growth.max_id + 1), memory=memory)
             engine = DecisionEngine(ctx)
             now = growth.last_t + 1_000_000_000

@@ -85,7 +85,7 @@ CALL (sids) {
   UNWIND apoc.coll.toSet(sids) AS sid
   MATCH (s:State {run: $run, id: sid})
   WITH s ORDER BY s.id
-  RETURN collect({id: s.id, names: s.names, values: s.values}) AS states
+  RETURN collect({id: s.id, t_ns: s.t_ns, names: s.names, values: s.values, action_ids: s.action_ids}) AS states
 }
 CALL (aids) {
   UNWIND apoc.coll.toSet(aids) AS aid

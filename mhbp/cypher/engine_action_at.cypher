@@ -6,4 +6,4 @@ WITH a
 ORDER BY a.id
 SKIP $offset
 LIMIT 1
-RETURN a.id AS id, a.calls AS calls
+RETURN a.id AS id, a.t_ns AS t_ns, a.calls AS calls, a.cost AS cost, a.direction AS direction

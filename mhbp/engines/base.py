@@ -3,7 +3,7 @@ the names are found by :mod:`mhbp.registry`).
 
 An engine reads only what its :class:`EngineContext` gives it — the run config, its own random
 stream, the episode memory (``mhbp.engines.memory``: in-process or the live graph, the same
-answers either way), a read-only view of the body — and returns events. It never
+typed records either way), a read-only view of the body — and returns events. It never
 writes the graph, the tables or the log itself.
 """
 
@@ -15,11 +15,9 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 
 from mhbp.config.model import RunConfig
-from mhbp.engines.memory.neo4j import Neo4jMemory
+from mhbp.engines.memory.base import EpisodeMemory
 from mhbp.registry import ENGINES
-from mhbp.graphdb.read import GraphReader
 from mhbp.ids import IdCounter
-from mhbp.seeding import named_stream
 from recorders.events import Event
 
 if TYPE_CHECKING:
@@ -33,21 +31,13 @@ class EngineContext:
     config: RunConfig
     rng: np.random.Generator
     """The engine's own stream: a child of the run's SeedSequence, chosen by engine name."""
-    graph: GraphReader | None
-    """Named queries on the live graph, for an extra engine that needs one the memory lacks
-    (None when the run has no database); the built-in engines read only ``memory``."""
     body: Controller
     """Read-only use: motors, ranges, site positions. Engines never call ``execute``."""
     ids: IdCounter
     settings: Any = None
     """The engine's own settings (an instance of its ``Config`` dataclass, from ``[engines.<name>]``), or None."""
-    memory: Any = None
-    """The episode memory (an ``mhbp.engines.memory.EpisodeMemory``), synced before engines are asked.
-    A context given only ``graph`` reads that graph directly (a ``Neo4jMemory`` with nothing to sync)."""
-
-    def __post_init__(self) -> None:
-        if self.memory is None and self.graph is not None:
-            self.memory = Neo4jMemory(self.graph, sync=lambda: None, window=self.config.decision.state_perceptions)
+    memory: EpisodeMemory | None = None
+    """The episode memory, synced before engines are asked (None for an engine that reads none)."""
 
 
 class Engine(Protocol):
@@ -66,11 +56,6 @@ class TimedEngine(Protocol):
     def tick(self, now_ns: int) -> list[Event]:
         """Events to log now; a ``MacroActionCreated`` among them is queued for the controller."""
         ...
-
-
-def engine_rng(seed: int, name: str) -> np.random.Generator:
-    """The own stream of engine ``name`` in run ``seed`` (a SeedSequence child keyed by CRC-32 of the name)."""
-    return named_stream(seed, name)
 
 
 def create_engine(name: str, ctx: EngineContext) -> Engine:

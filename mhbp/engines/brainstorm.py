@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from mhbp.actions.macro import direction_of, parse_calls_json
+from mhbp.actions.macro import direction_of
 from mhbp.engines.base import EngineContext
 from mhbp.errors import GraphError, MicroActionError
 from recorders.events import Event, MacroActionCreated, MicroCall
@@ -73,12 +73,10 @@ class BrainstormEngine:
         ]
 
     def _action_at(self, offset: int, direction: str | None = None) -> tuple[int, list[MicroCall]]:
-        row = self.ctx.memory.action_at(offset, direction)
-        if row is None:
+        action = self.ctx.memory.action_at(offset, direction)
+        if action is None:
             raise GraphError(f"brainstorm: no Action at offset {offset} of run {self.ctx.memory.run_id}")
-        action_id = int(row["id"])
-        calls = parse_calls_json(row["calls"], f"Action {action_id}: 'calls'", error=GraphError, strict=False)
-        return action_id, list(calls)
+        return action.id, list(action.calls)
 
 
 def combine(calls_a: list[MicroCall], calls_b: list[MicroCall], rng: Any) -> list[MicroCall]:

@@ -4,15 +4,14 @@ Each cycle it classifies the newest perceptions into a State, finds similar past
 episode memory for bounded forward paths from them to Rewards, values every path and either plans
 to replay the best path's macro-actions (when its value beats the cost of doing nothing) or falls
 back as the config says. It reads only the episode memory (``mhbp.engines.memory``: in-process,
-or the live graph through the ``decision_*`` queries, one round trip per cycle) and returns events; the agent loop executes the plan and calls :meth:`DecisionEngine.drifted` after
-each step.
+or the live graph through the ``decision_*`` queries), as typed records, and returns events; the
+agent loop executes the plan and calls :meth:`DecisionEngine.drifted` after each step.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from mhbp.actions.macro import parse_calls_json
 from mhbp.config.model import RunConfig
 from mhbp.engines import paths as _paths
 from mhbp.engines import similarity as _similarity
@@ -92,14 +91,14 @@ class DecisionEngine:
 
     def cycle(self, now_ns: int, cycle: int, action_ids: tuple[int, ...]) -> DecisionResult:
         """Create the State, find similar States and paths, value them, decide or fall back."""
-        rows = self.memory.current_perceptions(self.d.state_perceptions)
-        perception_ids, values = _similarity.current_state(rows)
+        readings = self.memory.current_perceptions(self.d.state_perceptions)
+        perception_ids, values = _similarity.current_state(readings)
         state_id = self.ctx.ids.next()
         state = StateCreated(
             t_ns=now_ns, state_id=state_id, perception_ids=perception_ids, values=values,
             action_ids=tuple(int(a) for a in action_ids),
         )
-        inputs = self.memory.decision_inputs(self._request(values, _similarity.newest_ids(rows), state_id))
+        inputs = self.memory.decision_inputs(self._request(values, _similarity.newest_ids(readings), state_id))
         self._action_count = inputs.action_count
         similar = list(inputs.similar)
         candidates, steps_of = self._candidates(inputs)
@@ -140,9 +139,9 @@ class DecisionEngine:
         newest first, so a cycle's cost stays bounded however long the run has been going."""
         d = self.d
         return DecisionRequest(
-            current=_similarity.search_ranges(values, d.similarity_threshold) if values else [],
+            current=_similarity.search_ranges(values, d.similarity_threshold) if values else (),
             threshold=float(d.similarity_threshold),
-            exclude=list(exclude_ids),
+            exclude=tuple(exclude_ids),
             limit=d.max_similar_states * d.state_perceptions,
             window_ns=round(d.cluster_window_seconds * 1e9),
             min_names=d.max_perception_name_count,
@@ -156,40 +155,33 @@ class DecisionEngine:
 
     def _candidates(self, inputs: DecisionInputs) -> tuple[list[CandidatePath], list[list[_paths.Step]]]:
         built = []
-        for r in inputs.paths:
-            nxt = None
-            if r["next_state"] is not None:
-                nxt = _paths.NextState(int(r["next_state"]), tuple(int(x) for x in r["next_actions"]))
-            times = {int(a): int(t) for a, t in r["next_action_times"] if a is not None}
-            steps = _paths.plan_steps(r, nxt, times)
-            built.append((_paths.candidate(r, steps, self.d.cost_per_step), int(r["rank"]), steps))
+        for path in inputs.paths:
+            steps = _paths.plan_steps(path, inputs.actions)
+            built.append((_paths.candidate(path, steps, self.d.cost_per_step), path.rank, steps))
         built.sort(key=lambda b: _paths.order_key(b[0], b[1]))
         return [b[0] for b in built], [b[2] for b in built]
 
     # ------------------------------------------------------------------ the plan
 
     def _plan(self, now_ns: int, steps: list[_paths.Step], inputs: DecisionInputs) -> tuple[list[PlanStep], list[Event]]:
-        expected_of = {
-            sid: _paths.state_values(r["names"] or [], r["values"] or []) for sid, r in inputs.state_values.items()
-        }
         plan: list[PlanStep] = []
         events: list[Event] = []
         for original, after in steps:
-            expected = expected_of.get(after, {}) if after is not None else {}
-            row = inputs.actions.get(original)
-            if row is None:
+            state = inputs.states.get(after) if after is not None else None
+            expected = state.value_map() if state is not None else {}
+            action = inputs.actions.get(original)
+            if action is None:
                 raise GraphError(
                     f"run {self.memory.run_id}: the chosen path replays macro-action {original}, "
                     "but the memory has no Action with that id",
                     hint="re-project the run's log (mhbp project) so every Action is in the graph",
                 )
-            calls = parse_calls_json(row["calls"], f"Action {original}: 'calls'", error=GraphError, strict=False)
             copy_id = self.ctx.ids.next()
             events.append(MacroActionCreated(
-                t_ns=now_ns, action_id=copy_id, engine=self.name, calls=calls, parents=(original,),
-                cost=float(row["cost"] or 0.0), direction=str(row["direction"] or "out"),
+                t_ns=now_ns, action_id=copy_id, engine=self.name, calls=action.calls, parents=(original,),
+                cost=action.cost, direction=action.direction,
             ))
-            plan.append(PlanStep(action_id=copy_id, calls=calls, expected=dict(expected)))
+            plan.append(PlanStep(action_id=copy_id, calls=action.calls, expected=expected))
         return plan, events
 
     # ------------------------------------------------------------------ fallbacks and reasons

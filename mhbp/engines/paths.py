@@ -15,19 +15,9 @@ Reward would never replay the action that earned it.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
-from typing import Any
 
+from projections.episode_memory.records import Action, Path
 from recorders.events import CandidatePath
-
-
-@dataclass(frozen=True)
-class NextState:
-    """The first State after a path's final Reward."""
-
-    id: int
-    action_ids: tuple[int, ...]
-
 
 Step = tuple[int, "int | None"]
 """``(original action id, id of the State that followed it in the past, or None)``."""
@@ -41,43 +31,39 @@ def path_value(rewards: Sequence[float], steps: int, cost_per_step: float) -> fl
     return total - steps * cost_per_step
 
 
-def state_values(names: Sequence[str], values: Sequence[float]) -> dict[str, float]:
-    """A State node's parallel ``names``/``values`` lists as a dict."""
-    return {str(n): float(v) for n, v in zip(names, values, strict=True)}
-
-
-def plan_steps(row: Mapping[str, Any], next_state: NextState | None, action_times: Mapping[int, int]) -> list[Step]:
-    """The :data:`Step` list of one path row of ``decision_paths`` (see the module text)."""
+def plan_steps(path: Path, actions: Mapping[int, Action]) -> list[Step]:
+    """The :data:`Step` list of one path (see the module text); ``actions`` holds at least the
+    Actions of the path's next State (a closing action must exist and be no later than the Reward)."""
     steps: list[Step] = []
     seen: set[int] = set()
     # action_lists holds the action_ids of every node after the start (Rewards have none)
-    for node, actions in zip(row["node_ids"][1:], row["action_lists"], strict=True):
-        for action in actions:
+    for node, node_actions in zip(path.node_ids[1:], path.action_lists, strict=True):
+        for action in node_actions:
             if action not in seen:
                 seen.add(action)
-                steps.append((int(action), int(node)))
-    if next_state is not None:
-        for action in next_state.action_ids:
-            created = action_times.get(action)
-            if action not in seen and created is not None and created <= row["end_t"]:
+                steps.append((action, node))
+    nxt = path.next_state
+    if nxt is not None:
+        for action in nxt.action_ids:
+            created = actions.get(action)
+            if action not in seen and created is not None and created.t_ns <= path.end_t:
                 seen.add(action)
-                steps.append((action, next_state.id))
+                steps.append((action, nxt.id))
     else:
-        own = row["end_action"]
+        own = path.end_action
         if own is not None and own not in seen:
-            steps.append((int(own), None))
+            steps.append((own, None))
     return steps
 
 
-def candidate(row: Mapping[str, Any], steps: Sequence[Step], cost_per_step: float) -> CandidatePath:
-    """The :class:`CandidatePath` of one path row, valued in Python."""
-    rewards = tuple(float(v) for v in row["rewards"])
+def candidate(path: Path, steps: Sequence[Step], cost_per_step: float) -> CandidatePath:
+    """The :class:`CandidatePath` of one path, valued in Python."""
     return CandidatePath(
-        start_state=int(row["start"]),
-        node_ids=tuple(int(n) for n in row["node_ids"]),
-        rewards=rewards,
-        steps=int(row["steps"]),
-        value=path_value(rewards, int(row["steps"]), cost_per_step),
+        start_state=path.start,
+        node_ids=path.node_ids,
+        rewards=path.rewards,
+        steps=path.steps,
+        value=path_value(path.rewards, path.steps, cost_per_step),
         action_ids=tuple(a for a, _ in steps),
     )
 

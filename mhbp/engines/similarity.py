@@ -23,14 +23,7 @@ import bisect
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
-
-@dataclass(frozen=True)
-class Reading:
-    """One past Perception node, as far as similarity needs it."""
-
-    id: int
-    name: str
-    t_ns: int
+from projections.episode_memory.records import Reading, SearchRange
 
 
 @dataclass(frozen=True)
@@ -53,46 +46,42 @@ class Cluster:
         return self.readings[-1]
 
 
-def current_state(rows: Sequence[Mapping[str, object]]) -> tuple[tuple[int, ...], dict[str, float]]:
-    """``(perception_ids, values)`` from the newest readings (rows newest first).
+def current_state(readings: Sequence[Reading]) -> tuple[tuple[int, ...], dict[str, float]]:
+    """``(perception_ids, values)`` from the newest readings (newest first).
 
-    ``perception_ids`` keeps every row's id in the given order; ``values`` holds the newest
+    ``perception_ids`` keeps every reading's id in the given order; ``values`` holds the newest
     reading of each name, keyed in name order.
     """
-    ids: list[int] = []
     newest: dict[str, float] = {}
-    for row in rows:
-        ids.append(int(row["id"]))  # type: ignore[arg-type]
-        name = str(row["name"])
-        if name not in newest:
-            newest[name] = float(row["value"])  # type: ignore[arg-type]
-    return tuple(ids), {name: newest[name] for name in sorted(newest)}
+    for reading in readings:
+        if reading.name not in newest:
+            newest[reading.name] = reading.value
+    return tuple(r.id for r in readings), {name: newest[name] for name in sorted(newest)}
 
 
-def newest_ids(rows: Sequence[Mapping[str, object]]) -> tuple[int, ...]:
+def newest_ids(readings: Sequence[Reading]) -> tuple[int, ...]:
     """Ids of the readings that give the current values (the newest row of each name).
 
     These are left out of the similarity search; older readings, even those that are also among
     the current State's ``perception_ids``, remain comparable past experience."""
     seen: set[str] = set()
     ids: list[int] = []
-    for row in rows:
-        name = str(row["name"])
-        if name not in seen:
-            seen.add(name)
-            ids.append(int(row["id"]))  # type: ignore[arg-type]
+    for reading in readings:
+        if reading.name not in seen:
+            seen.add(reading.name)
+            ids.append(reading.id)
     return tuple(ids)
 
 
-def search_ranges(values: Mapping[str, float], threshold: float) -> list[dict[str, object]]:
-    """Query rows ``{name, value, lo, hi}``: ``[lo, hi]`` is ``value ± threshold`` widened by a
-    hair so the index seek never drops a reading the exact ``abs()`` test would accept."""
-    rows = []
+def search_ranges(values: Mapping[str, float], threshold: float) -> tuple[SearchRange, ...]:
+    """One :class:`SearchRange` per name: ``[lo, hi]`` is ``value ± threshold`` widened by a hair
+    so the index seek never drops a reading the exact ``abs()`` test would accept."""
+    ranges = []
     for name in sorted(values):
         value = values[name]
         slack = 1e-9 * (1.0 + abs(value) + threshold)
-        rows.append({"name": name, "value": value, "lo": value - threshold - slack, "hi": value + threshold + slack})
-    return rows
+        ranges.append(SearchRange(name, value, value - threshold - slack, value + threshold + slack))
+    return tuple(ranges)
 
 
 def clusters(readings: Iterable[Reading], window_ns: int) -> list[Cluster]:

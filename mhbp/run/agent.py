@@ -130,7 +130,7 @@ class Agent:
         self._advance_log = getattr(writer, "advance", None)
         self._exec_rng = named_stream(seed, "controller")
 
-        engines = build_engines(config, seed, graph, controller, self.ids, memory)
+        engines = build_engines(config, seed, controller, self.ids, memory)
         self.babbling: Any = engines.babbling
         self.brainstorm: Any = engines.brainstorm
         self.understanding = engines.understanding

@@ -1,5 +1,5 @@
-"""The engines of one run, built from its config: each with its own random stream, the run's
-episode memory (what the built-in engines read) and its graph reader (None without a database).
+"""The engines of one run, built from its config: each with its own random stream and the run's
+episode memory (what the engines read).
 
 The four built-in engines (babbling, brainstorm, understanding, decision — the last only when
 ``decision.enabled``) and the extra engines of ``engines.extra``, in that order, each found by
@@ -18,7 +18,6 @@ from mhbp.engines.base import EngineContext, create_engine
 from mhbp.registry import ENGINES, config_class
 from mhbp.engines.understanding import UnderstandingEngine
 from mhbp.errors import ConfigError
-from mhbp.graphdb.read import GraphReader
 from mhbp.ids import IdCounter
 from mhbp.seeding import named_stream
 
@@ -37,12 +36,12 @@ class EngineSet:
     """``(name in engines.extra, engine)`` in config order."""
 
 
-def build_engines(config: RunConfig, seed: int, graph: GraphReader | None, controller: Controller, ids: IdCounter,
+def build_engines(config: RunConfig, seed: int, controller: Controller, ids: IdCounter,
                   memory: Any = None) -> EngineSet:
     """Build every engine of a run; a config or body an engine refuses raises here."""
 
     def ctx(name: str, settings: Any = None) -> EngineContext:
-        return EngineContext(config=config, rng=named_stream(seed, name), graph=graph, body=controller, ids=ids,
+        return EngineContext(config=config, rng=named_stream(seed, name), body=controller, ids=ids,
                              settings=settings, memory=memory)
 
     babbling = create_engine("babbling", ctx("babbling"))

@@ -6,14 +6,19 @@ import pytest
 
 from mhbp.engines import paths as _paths
 from mhbp.engines import similarity as _similarity
-from mhbp.engines.similarity import Cluster, Reading
+from mhbp.engines.memory import Action, NextState, Path, Reading
+from mhbp.engines.similarity import Cluster
 from mhbp.actions.macro import parse_calls_json
 from mhbp.errors import GraphError
-from recorders.events import CandidatePath
+from recorders.events import CandidatePath, MicroCall
+
+
+def reading(rid: int, name: str, t_ns: int, value: float = 0.0) -> Reading:
+    return Reading(id=rid, name=name, value=value, t_ns=t_ns)
 
 
 def test_current_state_takes_newest_reading_per_name():
-    rows = [{"id": 9, "name": "A", "value": 2.0}, {"id": 8, "name": "B", "value": 1.0}, {"id": 7, "name": "A", "value": 0.1}]
+    rows = [Reading(9, "A", 2.0, 30), Reading(8, "B", 1.0, 20), Reading(7, "A", 0.1, 10)]
     ids, values = _similarity.current_state(rows)
     assert ids == (9, 8, 7) and values == {"A": 2.0, "B": 1.0}
     assert _similarity.newest_ids(rows) == (9, 8)
@@ -21,20 +26,21 @@ def test_current_state_takes_newest_reading_per_name():
 
 def test_search_ranges_contain_the_exact_threshold():
     (row,) = _similarity.search_ranges({"A": 0.3}, 0.1)
-    assert row["lo"] <= 0.2 and row["hi"] >= 0.4 and row["lo"] > 0.19
+    assert row.name == "A" and row.value == 0.3
+    assert row.lo <= 0.2 and row.hi >= 0.4 and row.lo > 0.19
 
 
 def test_clusters_split_on_the_window_from_the_first_reading():
-    rs = [Reading(1, "A", 0), Reading(2, "B", 900), Reading(3, "A", 1_100), Reading(4, "C", 2_050)]
+    rs = [reading(1, "A", 0), reading(2, "B", 900), reading(3, "A", 1_100), reading(4, "C", 2_050)]
     got = _similarity.clusters(rs, 1_000)
     assert [[r.id for r in c.readings] for c in got] == [[1, 2], [3, 4]]
 
 
 def test_rank_clusters_by_size_then_names_then_newest():
-    small = Cluster((Reading(1, "A", 0),))
-    big_old = Cluster((Reading(2, "A", 10), Reading(3, "A", 11)))
-    big_new = Cluster((Reading(4, "A", 50), Reading(5, "A", 51)))
-    wide = Cluster((Reading(6, "A", 90), Reading(7, "B", 91)))
+    small = Cluster((reading(1, "A", 0),))
+    big_old = Cluster((reading(2, "A", 10), reading(3, "A", 11)))
+    big_new = Cluster((reading(4, "A", 50), reading(5, "A", 51)))
+    wide = Cluster((reading(6, "A", 90), reading(7, "B", 91)))
     assert _similarity.rank_clusters([small, big_old, big_new, wide], 0) == [wide, big_new, big_old, small]
     assert _similarity.rank_clusters([small, big_old, wide], 2) == [wide]
 
@@ -58,11 +64,19 @@ def test_path_value_and_choice():
 
 
 def test_plan_steps_add_the_closing_action_that_earned_the_reward():
-    row = {"node_ids": [1, 2, 3, 4], "action_lists": [[], [11], []], "end_t": 30, "end_action": None}
-    nxt = _paths.NextState(40, (12, 13))
-    steps = _paths.plan_steps(row, nxt, {12: 25, 13: 35})
-    assert steps == [(11, 3), (12, 40)]  # 13 was created after the reward
-    assert _paths.plan_steps(row | {"end_action": 14}, None, {}) == [(11, 3), (14, None)]
+    def path(next_state: NextState | None, end_action: int | None = None) -> Path:
+        return Path(start=1, rank=0, steps=3, value=5.0, rewards=(5.0,), node_ids=(1, 2, 3, 4),
+                    action_lists=((), (11,), ()), end_t=30, end_action=end_action, next_state=next_state)
+
+    def action(aid: int, t_ns: int) -> Action:
+        return Action(id=aid, t_ns=t_ns, calls=(MicroCall("function_0004"),))
+
+    known = {12: action(12, 25), 13: action(13, 35)}
+    assert _paths.plan_steps(path(NextState(40, (12, 13))), known) == [(11, 3), (12, 40)]  # 13 came after the reward
+    assert _paths.plan_steps(path(NextState(40, (12, 99))), known) == [(11, 3), (12, 40)]  # 99 is not in memory
+    assert _paths.plan_steps(path(None, end_action=14), {}) == [(11, 3), (14, None)]
+    candidate = _paths.candidate(path(None, end_action=14), [(11, 3), (14, None)], 0.5)
+    assert candidate == CandidatePath(1, (1, 2, 3, 4), (5.0,), 3, 5.0 - 1.5, (11, 14))
 
 
 def test_parse_calls_refuses_malformed_json():
@@ -90,6 +104,6 @@ def test_ranked_points_equal_the_cluster_ranking_on_random_readings():
         rows = sorted(((t, k + 1, str(rng.choice(list("abc")))) for k, t in enumerate(times)), reverse=True)
         ids, names, ts = [r[1] for r in rows], [r[2] for r in rows], [r[0] for r in rows]
         window, min_names = int(rng.integers(0, 5)), int(rng.integers(0, 4))
-        readings = [_similarity.Reading(i, nm, t) for i, nm, t in zip(ids, names, ts)]
+        readings = [reading(i, nm, t) for i, nm, t in zip(ids, names, ts)]
         want = [(c.last.t_ns, c.last.id) for c in _similarity.rank_clusters(_similarity.clusters(readings, window), min_names)]
         assert _similarity.ranked_points(ids, names, ts, window, min_names) == want

@@ -23,7 +23,7 @@ def body():
 
 def _engine(body, config: RunConfig, seed: int = 3) -> BabblingEngine:
     controller = Controller(body, config)
-    ctx = EngineContext(config=config, rng=named_stream(seed, "babbling"), graph=None, body=controller, ids=IdCounter())
+    ctx = EngineContext(config=config, rng=named_stream(seed, "babbling"), body=controller, ids=IdCounter())
     return BabblingEngine(ctx)
 
 

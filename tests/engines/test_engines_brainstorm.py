@@ -8,14 +8,20 @@ import pytest
 from mhbp.body import Controller, load_body
 from mhbp.config.model import RunConfig
 from mhbp.seeding import named_stream
-from mhbp.engines.base import EngineContext, create_engine, engine_rng
+from mhbp.engines.base import EngineContext, create_engine
 from mhbp.registry import ENGINES
 from mhbp.engines.brainstorm import BrainstormEngine, combine, nudge
 from mhbp.errors import RegistryError
+from mhbp.engines.memory.neo4j import Neo4jMemory
 from mhbp.graphdb.read import GraphReader
 from mhbp.ids import IdCounter
 from projections.graph import GraphProjector
 from recorders.events import MacroActionCreated, MicroCall, RunStarted
+
+
+def graph_memory(driver, database: str, run_id: str) -> Neo4jMemory:
+    """The ``neo4j`` episode memory over a graph written beforehand (nothing to sync)."""
+    return Neo4jMemory(GraphReader(driver, database, run_id), sync=lambda: None)
 
 
 def _move(motor: str, position: float) -> MicroCall:
@@ -55,15 +61,15 @@ def test_nudge_moves_numbers_by_plus_or_minus_half_only() -> None:
 
 
 def test_registry_and_streams() -> None:
-    ctx = EngineContext(config=RunConfig(), rng=engine_rng(1, "brainstorm"), graph=None, body=None, ids=IdCounter())
+    ctx = EngineContext(config=RunConfig(), rng=named_stream(1, "brainstorm"), body=None, ids=IdCounter())
     assert isinstance(create_engine("brainstorm", ctx), BrainstormEngine)
     assert {"babbling", "brainstorm", "understanding", "decision"} <= set(ENGINES.names())
     with pytest.raises(RegistryError, match="did you mean 'brainstorm'"):
         create_engine("brainstrom", ctx)
-    same = [engine_rng(9, "babbling").random() for _ in range(2)]
+    same = [named_stream(9, "babbling").random() for _ in range(2)]
     assert same[0] == same[1]
-    assert engine_rng(9, "babbling").random() != engine_rng(9, "brainstorm").random()
-    assert engine_rng(9, "babbling").random() != engine_rng(10, "babbling").random()
+    assert named_stream(9, "babbling").random() != named_stream(9, "brainstorm").random()
+    assert named_stream(9, "babbling").random() != named_stream(10, "babbling").random()
 
 
 @pytest.fixture()
@@ -77,7 +83,7 @@ def graph_with_actions(neo4j_driver, neo4j_settings, run_id):
     projector.process_event(1, MacroActionCreated(t_ns=1, action_id=1, engine="babbling", calls=calls_a))
     projector.process_event(2, MacroActionCreated(t_ns=2, action_id=2, engine="babbling", calls=calls_b))
     projector.flush()
-    yield GraphReader(neo4j_driver, neo4j_settings.database, run_id), calls_a, calls_b
+    yield graph_memory(neo4j_driver, neo4j_settings.database, run_id), calls_a, calls_b
     projector.drop(run_id)
 
 
@@ -85,7 +91,7 @@ def test_brainstorm_combines_two_actions_from_the_graph(graph_with_actions) -> N
     graph, calls_a, calls_b = graph_with_actions
     controller = Controller(load_body("atlas"), RunConfig())
     ids = IdCounter(start=10)
-    engine = BrainstormEngine(EngineContext(config=RunConfig(), rng=named_stream(1, "brainstorm"), graph=graph, body=controller, ids=ids))
+    engine = BrainstormEngine(EngineContext(config=RunConfig(), rng=named_stream(1, "brainstorm"), memory=graph, body=controller, ids=ids))
     assert engine.memory_size() == 2
     made = [engine.brainstorm(100 + i) for i in range(20)]
     assert all(len(m) == 1 for m in made)
@@ -101,13 +107,13 @@ def test_brainstorm_combines_two_actions_from_the_graph(graph_with_actions) -> N
         controller.validate(event.calls)
     assert motors_seen == {"RArmShx", "LArmShx"}
     assert [e.action_id for (e,) in made] == list(range(10, 30))
-    again = BrainstormEngine(EngineContext(config=RunConfig(), rng=named_stream(1, "brainstorm"), graph=graph, body=controller, ids=IdCounter(start=10)))
+    again = BrainstormEngine(EngineContext(config=RunConfig(), rng=named_stream(1, "brainstorm"), memory=graph, body=controller, ids=IdCounter(start=10)))
     assert [again.brainstorm(100 + i) for i in range(20)] == made, "same seed, same graph: same brainstorms"
 
 
 def test_brainstorm_needs_two_actions(neo4j_driver, neo4j_settings, run_id) -> None:
-    graph = GraphReader(neo4j_driver, neo4j_settings.database, run_id)
-    engine = BrainstormEngine(EngineContext(config=RunConfig(), rng=named_stream(1, "brainstorm"), graph=graph, body=None, ids=IdCounter()))
+    graph = graph_memory(neo4j_driver, neo4j_settings.database, run_id)
+    engine = BrainstormEngine(EngineContext(config=RunConfig(), rng=named_stream(1, "brainstorm"), memory=graph, body=None, ids=IdCounter()))
     assert engine.memory_size() == 0
     assert engine.brainstorm(0) == []
 
@@ -125,9 +131,9 @@ def test_brainstorm_out_combines_only_out_actions(neo4j_driver, neo4j_settings, 
         projector.process_event(index, MacroActionCreated(t_ns=index, action_id=aid, engine="babbling", calls=calls, direction=direction))
     projector.flush()
     try:
-        graph = GraphReader(neo4j_driver, neo4j_settings.database, run_id)
+        graph = graph_memory(neo4j_driver, neo4j_settings.database, run_id)
         controller = Controller(load_body("atlas"), RunConfig())
-        engine = BrainstormEngine(EngineContext(config=RunConfig(), rng=named_stream(3, "brainstorm"), graph=graph,
+        engine = BrainstormEngine(EngineContext(config=RunConfig(), rng=named_stream(3, "brainstorm"), memory=graph,
                                                 body=controller, ids=IdCounter(start=10)))
         assert engine.memory_size() == 5 and engine.memory_size("out") == 2 and engine.memory_size("in") == 3
         for i in range(15):

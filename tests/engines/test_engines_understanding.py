@@ -24,7 +24,7 @@ def _with(config: RunConfig, section: str, **changes) -> RunConfig:
 def _setup(config: RunConfig, seed: int = 1) -> tuple[UnderstandingEngine, Controller, IdCounter]:
     controller = Controller(load_body("atlas"), config)
     ids = IdCounter()
-    ctx = EngineContext(config=config, rng=named_stream(seed, "understanding"), graph=None, body=controller, ids=ids)
+    ctx = EngineContext(config=config, rng=named_stream(seed, "understanding"), body=controller, ids=ids)
     return UnderstandingEngine(ctx, tutor_rng=named_stream(seed, "tutor")), controller, ids
 
 
@@ -109,7 +109,7 @@ def test_a_body_without_the_task_sites_is_refused_up_front(tmp_path) -> None:
     )
     config = _hand()
     controller = Controller(load_body(str(arm)), config)
-    ctx = EngineContext(config=config, rng=named_stream(1, "understanding"), graph=None, body=controller, ids=IdCounter())
+    ctx = EngineContext(config=config, rng=named_stream(1, "understanding"), body=controller, ids=IdCounter())
     with pytest.raises(BodyError, match="needs site\\(s\\) right_hand, head"):
         UnderstandingEngine(ctx)
     human = _with(config, "tutor", kind="human")

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import msgspec
 import numpy as np
 import pytest
 
@@ -81,6 +82,20 @@ def random_stream(run_id: str, rng: np.random.Generator, n: int, rel: str) -> li
     return out
 
 
+def typed(value) -> bool:
+    """Records, numbers, strings and None, in tuples, lists or id-keyed maps: no row dicts, no JSON text."""
+    if isinstance(value, msgspec.Struct):
+        return all(typed(getattr(value, f)) for f in value.__struct_fields__ if f != "calls") and (
+            not hasattr(value, "calls") or all(isinstance(c, MicroCall) for c in value.calls))
+    if isinstance(value, (list, tuple)):
+        return all(typed(v) for v in value)
+    if isinstance(value, dict):
+        return all(isinstance(k, int) and typed(v) for k, v in value.items())
+    if isinstance(value, str):
+        return not value.startswith(("[", "{"))
+    return value is None or isinstance(value, (int, float))
+
+
 def ask_both(a, b, rng: np.random.Generator, events: list[Event], rel: str) -> int:
     """Ask both memories every query with random arguments; returns how many non-empty answers matched."""
     readings = [e for e in events if isinstance(e, PerceptionRecorded)]
@@ -93,6 +108,7 @@ def ask_both(a, b, rng: np.random.Generator, events: list[Event], rel: str) -> i
     def same(x, y) -> None:
         nonlocal hits
         assert x == y
+        assert typed(x) and typed(y), f"an answer that is not a typed record: {x!r:.200}"
         hits += bool(x)
 
     for limit in (1, 5, WINDOW):
@@ -111,11 +127,11 @@ def ask_both(a, b, rng: np.random.Generator, events: list[Event], rel: str) -> i
         values = {e.name: e.value + float(rng.choice([0.0, 0.1, -0.25])) for e in picked}
         threshold = float(rng.choice([0.0, 0.1, 0.25, 0.5]))
         current = similarity.search_ranges(values, threshold)
-        exclude = [e.perception_id for e in picked]
+        exclude = tuple(e.perception_id for e in picked)
         for limit in (3, 40, 10_000):
             same(a.similar_readings(current, threshold, exclude, limit), b.similar_readings(current, threshold, exclude, limit))
-        points = [{"key": i, "t_ns": int(t), "id": int(n)} for i, (t, n) in enumerate(
-            [node_keys[int(j)] for j in rng.integers(len(node_keys), size=6)] + [(int(rng.integers(0, 10**10)), 0)])]
+        points = [(int(t), int(n)) for t, n in
+                  [node_keys[int(j)] for j in rng.integers(len(node_keys), size=6)] + [(int(rng.integers(0, 10**10)), 0)]]
         same(a.states_after(points), b.states_after(points))
         request = DecisionRequest(
             current=current, threshold=threshold, exclude=exclude, limit=int(rng.choice([5, 50, 500])),
@@ -130,9 +146,8 @@ def ask_both(a, b, rng: np.random.Generator, events: list[Event], rel: str) -> i
         same(a.decision_inputs(request), one)
         same(one, b.decision_inputs_composed(request))
     if states:
-        starts = [{"id": int(s), "rank": r} for r, s in enumerate(
-            dict.fromkeys(int(states[int(j)]) for j in rng.integers(len(states), size=5)))]
-        starts.append({"id": ids[0], "rank": len(starts)})  # maybe not a State: no paths from it
+        starts = list(dict.fromkeys(int(states[int(j)]) for j in rng.integers(len(states), size=5)))
+        starts.append(ids[0])  # maybe not a State: no paths from it
         for hops, cost, most in ((1, 0.0, 200), (4, 0.5, 200), (9, 0.0, 3)):
             rows = a.paths(starts, f"{rel}>", hops, cost, most)
             same(rows, b.paths(starts, f"{rel}>", hops, cost, most))

@@ -113,7 +113,7 @@ def engine(driver: neo4j.Driver, database: str, run_id: str, config: RunConfig, 
     for index, event in enumerate(stream(run_id, written or config, episode)):
         mem.process_event(index, event)
     ctx = base.EngineContext(
-        config=config, rng=np.random.default_rng(0), graph=reader,
+        config=config, rng=np.random.default_rng(0),
         body=None,  # type: ignore[arg-type]  # the Decision Engine never reads the body
         ids=IdCounter(episode.ids.peek), memory=mem,
     )

@@ -29,6 +29,7 @@ from mhbp.engines.base import EngineContext
 from mhbp.engines.graph.config import GraphConfig
 from mhbp.engines.graph.model import TransitionModel
 from mhbp.engines.graph.states import StateClusters
+from mhbp.engines.memory import Reward
 from mhbp.errors import ConfigError
 from recorders.events import Event, MacroActionCreated, MicroCall, StateCreated
 
@@ -120,14 +121,14 @@ class GraphEngine:
         """Take the readings of its channels since its previous tick; a reading its last
         macro-action cannot explain makes the next one a look."""
         window = self.ctx.config.decision.state_perceptions
-        fresh = [r for r in self.memory.current_perceptions(window) if (int(r["t_ns"]), int(r["id"])) > self._seen]
-        for row in reversed(fresh):  # oldest first
-            key = (int(row["t_ns"]), int(row["id"]))
+        fresh = [r for r in self.memory.current_perceptions(window) if (r.t_ns, r.id) > self._seen]
+        for reading in reversed(fresh):  # oldest first
+            key = (reading.t_ns, reading.id)
             self._seen = max(self._seen, key)
-            name = str(row["name"])
+            name = reading.name
             if name not in self.clusters.channels:
                 continue
-            value = float(row["value"])
+            value = reading.value
             if self._expect is not None:  # None: it looked, any reading is news, none a surprise
                 lo, hi = self._expect.get(name, (self.belief.get(name, value), self.belief.get(name, value)))
                 if value < lo - self.s.surprise or value > hi + self.s.surprise:
@@ -143,16 +144,16 @@ class GraphEngine:
         while True:
             rows = self.memory.chain_after(self._chain_at[0], self._chain_at[1], CHAIN_PAGE)
             for row in rows:
-                self._chain_at = (int(row["t_ns"]), int(row["id"]))
-                if row["kind"] == "Reward":
-                    self._pending.append((str(row["source"]), float(row["value"])))
+                self._chain_at = (row.t_ns, row.id)
+                if isinstance(row, Reward):
+                    self._pending.append((row.source, row.value))
                     continue
-                sid = int(row["id"])
+                sid = row.id
                 cluster = self._state_cluster.get(sid)
                 if cluster is None:  # a State this engine did not make: not one of its transitions
                     self._prev, self._pending = None, []
                     continue
-                actions = [self._keys[a] for a in row["action_ids"] if a in self._keys]
+                actions = [self._keys[a] for a in row.action_ids if a in self._keys]
                 if self._prev is not None and len(actions) == 1:
                     self.model.observe(self._prev[1], actions[0], cluster, self._pending)
                 self._prev, self._pending = (sid, cluster), []

@@ -5,17 +5,37 @@ writer, so :meth:`Neo4jMemory.sync` asks it to catch up (``sync``, given by the 
 the live projector's flush). The newest readings (``getCurrentState`` and the drift check) are
 kept from the events the agent emits, so they are never re-read; a Decision cycle's other reads
 are one statement (``decision_cycle``), one round trip.
+
+This module is the boundary: the server's rows become the typed records of
+:mod:`projections.episode_memory.records` here, once (an Action's ``calls`` JSON is parsed here),
+and nothing above it sees a row.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
+import msgspec
+
+from mhbp.actions.macro import parse_calls_json
 from mhbp.engines.memory.base import DecisionInputs, DecisionRequest
 from mhbp.engines.memory.gather import gather
+from mhbp.errors import GraphError
 from mhbp.graphdb.read import GraphReader
-from projections.memory import PerceptionWindow
+from projections.episode_memory import PerceptionWindow
+from projections.episode_memory.records import (
+    Action,
+    ChainNode,
+    Key,
+    NextState,
+    Path,
+    Reading,
+    Reward,
+    SearchRange,
+    SimilarReadings,
+    State,
+)
 from recorders.events import Event, PerceptionRecorded, RunStarted
 
 
@@ -37,7 +57,7 @@ class Neo4jMemory:
         if isinstance(event, RunStarted):
             self.window = PerceptionWindow(self.window.capacity)
         elif isinstance(event, PerceptionRecorded):
-            self.window.add(event.perception_id, event.name, float(event.value), event.t_ns)
+            self.window.add(Reading(event.perception_id, event.name, float(event.value), event.t_ns))
 
     def sync(self) -> None:
         self._sync()
@@ -48,50 +68,51 @@ class Neo4jMemory:
 
     # ------------------------------------------------------------------ the single queries
 
-    def current_perceptions(self, limit: int) -> list[dict[str, Any]]:
+    def current_perceptions(self, limit: int) -> list[Reading]:
         return self.window.newest(limit)
 
-    def current_perceptions_from_graph(self, limit: int) -> list[dict[str, Any]]:
-        """The same rows as :meth:`current_perceptions`, read from the graph (for tests)."""
-        return self._query("decision_current_perceptions", limit=limit)
+    def current_perceptions_from_graph(self, limit: int) -> list[Reading]:
+        """The same readings as :meth:`current_perceptions`, read from the graph (for tests)."""
+        return _convert(self._query("decision_current_perceptions", limit=limit), list[Reading])
 
-    def similar_readings(self, current: list[dict[str, Any]], threshold: float, exclude: list[int],
-                         limit: int) -> dict[str, list]:
-        rows = self._query("decision_similar_readings", current=current, threshold=float(threshold),
+    def similar_readings(self, current: Sequence[SearchRange], threshold: float, exclude: Sequence[int],
+                         limit: int) -> SimilarReadings:
+        rows = self._query("decision_similar_readings", current=_ranges(current), threshold=float(threshold),
                            exclude=list(exclude), limit=limit)
-        return rows[0] if rows else {"ids": [], "names": [], "times": []}
+        return _convert(rows[0], SimilarReadings) if rows else SimilarReadings()
 
-    def states_after(self, points: list[dict[str, Any]]) -> list[dict[str, Any]]:
-        rows = self._query("decision_states_after", points=points)
-        return [{**r, "action_ids": list(r["action_ids"] or [])} for r in rows]
+    def states_after(self, points: Sequence[Key]) -> list[int | None]:
+        rows = self._query("decision_states_after",
+                           points=[{"key": k, "t_ns": int(t), "id": int(i)} for k, (t, i) in enumerate(points)])
+        found = {int(r["key"]): int(r["id"]) for r in rows}
+        return [found.get(k) for k in range(len(points))]
 
-    def paths(self, starts: list[dict[str, Any]], rel_filter: str, max_hops: int, cost_per_step: float,
-              max_paths: int) -> list[dict[str, Any]]:
-        rows = self._query("decision_paths", starts=starts, rel_filter=rel_filter, max_hops=max_hops,
-                           cost_per_step=float(cost_per_step), max_paths=max_paths)
-        return [_path_row(r) for r in rows]
+    def paths(self, starts: Sequence[int], rel_filter: str, max_hops: int, cost_per_step: float,
+              max_paths: int) -> list[Path]:
+        rows = self._query("decision_paths", starts=[{"id": int(s), "rank": r} for r, s in enumerate(starts)],
+                           rel_filter=rel_filter, max_hops=max_hops, cost_per_step=float(cost_per_step),
+                           max_paths=max_paths)
+        return [_path(r) for r in rows]
 
-    def state_values(self, ids: list[int]) -> list[dict[str, Any]]:
-        rows = self._query("decision_state_values", ids=list(ids))
-        return [{"id": r["id"], "names": list(r["names"] or []), "values": list(r["values"] or [])} for r in rows]
+    def state_values(self, ids: Sequence[int]) -> list[State]:
+        return _states(self._query("decision_state_values", ids=sorted({int(i) for i in ids})))
 
-    def actions(self, ids: list[int]) -> list[dict[str, Any]]:
-        return self._query("decision_actions", ids=list(ids))
+    def actions(self, ids: Sequence[int]) -> list[Action]:
+        return [_action(r) for r in self._query("decision_actions", ids=sorted({int(i) for i in ids}))]
 
-    def chain_after(self, t_ns: int, node_id: int, limit: int) -> list[dict[str, Any]]:
+    def chain_after(self, t_ns: int, node_id: int, limit: int) -> list[ChainNode]:
         rows = self._query("memory_chain_after", t_ns=int(t_ns), id=int(node_id), limit=max(0, int(limit)))
-        return [{**r, "names": list(r["names"] or []), "values": list(r["values"] or []),
-                 "action_ids": list(r["action_ids"] or [])} for r in rows]
+        return [_chain_node(r) for r in rows]
 
     def action_count(self, direction: str | None = None) -> int:
         rows = self._query("engine_action_count", direction=direction)
         return int(rows[0]["n"]) if rows else 0
 
-    def action_at(self, offset: int, direction: str | None = None) -> dict[str, Any] | None:
+    def action_at(self, offset: int, direction: str | None = None) -> Action | None:
         if offset < 0:  # as the in-process memory: no Action before the first (SKIP refuses -1)
             return None
         rows = self._query("engine_action_at", offset=offset, direction=direction)
-        return rows[0] if rows else None
+        return _action(rows[0]) if rows else None
 
     def perception_names(self) -> int:
         rows = self._query("engine_distinct_perception_names")
@@ -103,20 +124,20 @@ class Neo4jMemory:
         """``mhbp/cypher/decision_cycle``: what :func:`~mhbp.engines.memory.gather.gather` composes, in one statement."""
         r = request
         rows = self._query(
-            "decision_cycle", current=r.current, threshold=float(r.threshold), exclude=list(r.exclude), limit=r.limit,
-            window_ns=r.window_ns, min_names=r.min_names, max_similar=r.max_similar, state_id=r.state_id,
-            rel_filter=r.rel_filter, max_hops=r.max_hops, cost_per_step=float(r.cost_per_step), max_paths=r.max_paths,
+            "decision_cycle", current=_ranges(r.current), threshold=float(r.threshold), exclude=list(r.exclude),
+            limit=r.limit, window_ns=r.window_ns, min_names=r.min_names, max_similar=r.max_similar,
+            state_id=r.state_id, rel_filter=r.rel_filter, max_hops=r.max_hops, cost_per_step=float(r.cost_per_step),
+            max_paths=r.max_paths,
         )
         row = rows[0]
-        similar = [int(s) for s in row["similar"]] if r.current else []
+        similar = tuple(int(s) for s in row["similar"]) if r.current else ()
         if not similar:
-            return DecisionInputs(similar=similar, action_count=int(row["action_count"]))
+            return DecisionInputs(action_count=int(row["action_count"]))
         return DecisionInputs(
             similar=similar,
-            paths=[_path_row(p) for p in row["paths"]],
-            state_values={int(s["id"]): {"id": s["id"], "names": list(s["names"] or []), "values": list(s["values"] or [])}
-                          for s in row["states"]},
-            actions={int(a["id"]): a for a in row["actions"]},
+            paths=tuple(_path(p) for p in row["paths"]),
+            states={s.id: s for s in _states(row["states"])},
+            actions={a.id: a for a in map(_action, row["actions"])},
             action_count=int(row["action_count"]),
         )
 
@@ -125,11 +146,53 @@ class Neo4jMemory:
         return gather(self, request)
 
 
-def _path_row(r: dict[str, Any]) -> dict[str, Any]:
-    """A ``decision_paths`` row with the placeholder ``[null, null]`` pairs of an empty match dropped."""
-    return {
-        **r,
-        "action_lists": [list(a) for a in r["action_lists"]],
-        "next_actions": list(r["next_actions"] or []),
-        "next_action_times": [[int(a), int(t)] for a, t in r["next_action_times"] if a is not None],
-    }
+# ---------------------------------------------------------------------- rows → records
+
+
+def _convert(value: Any, kind: Any) -> Any:
+    """Server values → ``kind``, types checked (a graph with a wrong type is refused by name)."""
+    try:
+        return msgspec.convert(value, kind)
+    except msgspec.ValidationError as exc:
+        raise GraphError(f"the graph answered a {getattr(kind, '__name__', kind)} that does not fit: {exc}",
+                         hint="re-project the run's log (mhbp project) so the graph holds what the events say") from None
+
+
+def _ranges(current: Sequence[SearchRange]) -> list[dict[str, Any]]:
+    return msgspec.to_builtins(list(current))
+
+
+def _states(rows: list[dict[str, Any]]) -> list[State]:
+    """``{id, t_ns, names, values, action_ids}`` rows (a null list is empty)."""
+    return [_state(r) for r in rows]
+
+
+def _state(r: dict[str, Any]) -> State:
+    return State(id=int(r["id"]), t_ns=int(r["t_ns"]), names=tuple(r["names"] or ()),
+                 values=tuple(float(v) for v in r["values"] or ()), action_ids=tuple(r["action_ids"] or ()))
+
+
+def _action(r: dict[str, Any]) -> Action:
+    """An Action row: its ``calls`` JSON (thesis fig. 15, as the projector stored it) parsed here."""
+    aid = int(r["id"])
+    calls = parse_calls_json(r["calls"], f"Action {aid}: 'calls'", error=GraphError, strict=False)
+    return Action(id=aid, t_ns=int(r["t_ns"]), calls=calls, cost=float(r["cost"] or 0.0),
+                  direction=str(r["direction"] or "out"))
+
+
+def _chain_node(r: dict[str, Any]) -> ChainNode:
+    if r["kind"] == "Reward":
+        return Reward(id=int(r["id"]), t_ns=int(r["t_ns"]), value=float(r["value"]), source=str(r["source"] or ""),
+                      action_id=r["action_id"])
+    return _state(r)
+
+
+def _path(r: dict[str, Any]) -> Path:
+    """A ``decision_paths`` row."""
+    nxt = None if r["next_state"] is None else NextState(int(r["next_state"]), tuple(r["next_actions"] or ()))
+    return Path(
+        start=int(r["start"]), rank=int(r["rank"]), steps=int(r["steps"]), value=float(r["value"]),
+        rewards=tuple(float(v) for v in r["rewards"]), node_ids=tuple(r["node_ids"]),
+        action_lists=tuple(tuple(a) for a in r["action_lists"]), end_t=int(r["end_t"]),
+        end_action=r["end_action"], next_state=nxt,
+    )

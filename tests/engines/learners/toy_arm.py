@@ -42,7 +42,7 @@ def config() -> RunConfig:
 
 def context(seed: int, settings: Any = None, run_config: RunConfig | None = None) -> EngineContext:
     body = SimpleNamespace(ranges=dict(RANGES))
-    return EngineContext(config=run_config or config(), rng=np.random.default_rng(seed), graph=None,
+    return EngineContext(config=run_config or config(), rng=np.random.default_rng(seed),
                          body=body, ids=IdCounter(), settings=settings)  # type: ignore[arg-type]
 
 

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import bisect
-from typing import Any
+
+from projections.episode_memory.records import Reading
 
 
 class PerceptionWindow:
@@ -16,24 +17,24 @@ class PerceptionWindow:
         self.capacity = capacity
         self._keys: list[tuple[int, int]] = []
         """Ascending ``(t_ns, id)``."""
-        self._rows: dict[int, dict[str, Any]] = {}
+        self._rows: dict[int, Reading] = {}
 
-    def add(self, reading_id: int, name: str, value: float, t_ns: int) -> None:
-        key = (int(t_ns), int(reading_id))
+    def add(self, reading: Reading) -> None:
+        key = (reading.t_ns, reading.id)
         if len(self._keys) >= self.capacity and key < self._keys[0]:
             return
         if not self._keys or key > self._keys[-1]:
             self._keys.append(key)
         else:
             bisect.insort(self._keys, key)
-        self._rows[reading_id] = {"id": int(reading_id), "name": str(name), "value": float(value), "t_ns": int(t_ns)}
+        self._rows[reading.id] = reading
         if len(self._keys) > self.capacity:
             _, dropped = self._keys.pop(0)
             del self._rows[dropped]
 
-    def newest(self, limit: int) -> list[dict[str, Any]]:
-        """At most ``limit`` rows ``{id, name, value, t_ns}``, newest first."""
+    def newest(self, limit: int) -> list[Reading]:
+        """At most ``limit`` readings, newest first."""
         if limit > self.capacity:
             raise ValueError(f"the perception window holds {self.capacity} readings; {limit} were asked for")
         keys = self._keys[-limit:] if limit > 0 else []
-        return [dict(self._rows[i]) for _, i in reversed(keys)]
+        return [self._rows[i] for _, i in reversed(keys)]

@@ -8,9 +8,12 @@ and a lookup scans at most a bounded tail.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from projections.episode_memory.records import SearchRange, SimilarReadings
 
 MIN_TAIL = 512
 """Readings a tail may hold before it is merged, whatever the main part's size."""
@@ -105,28 +108,27 @@ class ReadingIndex:
     def __len__(self) -> int:
         return sum(len(s) for s in self._by_name.values())
 
-    def similar(self, ranges: list[dict[str, object]], threshold: float, exclude: list[int],
-                limit: int) -> dict[str, list]:
-        """The ``decision_similar_readings`` answer: matching readings of the range rows' names,
-        without ``exclude``, newest first in ``(t_ns, id)`` order, at most ``limit``, as one row of
-        parallel lists ``{ids, names, times}``."""
+    def similar(self, ranges: Sequence[SearchRange], threshold: float, exclude: Sequence[int],
+                limit: int) -> SimilarReadings:
+        """The ``decision_similar_readings`` answer: matching readings of the ranges' names,
+        without ``exclude``, newest first in ``(t_ns, id)`` order, at most ``limit``."""
         times_parts: list[np.ndarray] = []
         ids_parts: list[np.ndarray] = []
         name_of: list[str] = []
         counts: list[int] = []
-        for row in ranges:
-            name = str(row["name"])
+        for search in ranges:
+            name = search.name
             store = self._by_name.get(name)
             if store is None:
                 continue
-            t, i = store.matching(float(row["value"]), float(row["lo"]), float(row["hi"]), float(threshold))  # type: ignore[arg-type]
+            t, i = store.matching(search.value, search.lo, search.hi, float(threshold))
             if len(t):
                 times_parts.append(t)
                 ids_parts.append(i)
                 name_of.append(name)
                 counts.append(len(t))
         if not times_parts or limit <= 0:
-            return {"ids": [], "names": [], "times": []}
+            return SimilarReadings()
         times = np.concatenate(times_parts)
         ids = np.concatenate(ids_parts)
         which = np.repeat(np.arange(len(counts)), counts)
@@ -142,4 +144,5 @@ class ReadingIndex:
             order = order[~np.isin(ids[order], np.fromiter(excluded, np.int64, len(excluded)))]
         order = order[:limit]
         labels = np.array(name_of, dtype=object)
-        return {"ids": ids[order].tolist(), "names": labels[which[order]].tolist(), "times": times[order].tolist()}
+        return SimilarReadings(tuple(ids[order].tolist()), tuple(labels[which[order]].tolist()),
+                               tuple(times[order].tolist()))
