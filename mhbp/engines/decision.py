@@ -109,7 +109,7 @@ class DecisionEngine:
         plan: list[PlanStep] = []
         if chosen is not None:
             outcome = "decide"
-            plan, copies = self._plan(now_ns, steps_of[chosen], inputs)
+            plan, copies = self._plan(now_ns, steps_of[chosen])
             reason = self._decided_reason(candidates, chosen, similar)
         else:
             outcome = self._undecided()
@@ -156,20 +156,21 @@ class DecisionEngine:
     def _candidates(self, inputs: DecisionInputs) -> tuple[list[CandidatePath], list[list[_paths.Step]]]:
         built = []
         for path in inputs.paths:
-            steps = _paths.plan_steps(path, inputs.actions)
+            steps = _paths.plan_steps(path)
             built.append((_paths.candidate(path, steps, self.d.cost_per_step), path.rank, steps))
         built.sort(key=lambda b: _paths.order_key(b[0], b[1]))
         return [b[0] for b in built], [b[2] for b in built]
 
     # ------------------------------------------------------------------ the plan
 
-    def _plan(self, now_ns: int, steps: list[_paths.Step], inputs: DecisionInputs) -> tuple[list[PlanStep], list[Event]]:
+    def _plan(self, now_ns: int, steps: list[_paths.Step]) -> tuple[list[PlanStep], list[Event]]:
+        nodes = self.memory.plan_nodes(sorted({s for _, s in steps if s is not None}), sorted({a for a, _ in steps}))
         plan: list[PlanStep] = []
         events: list[Event] = []
         for original, after in steps:
-            state = inputs.states.get(after) if after is not None else None
+            state = nodes.states.get(after) if after is not None else None
             expected = state.value_map() if state is not None else {}
-            action = inputs.actions.get(original)
+            action = nodes.actions.get(original)
             if action is None:
                 raise GraphError(
                     f"run {self.memory.run_id}: the chosen path replays macro-action {original}, "

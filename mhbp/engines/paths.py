@@ -14,9 +14,9 @@ Reward would never replay the action that earned it.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 
-from projections.episode_memory.records import Action, Path
+from projections.episode_memory.records import Path
 from recorders.events import CandidatePath
 
 Step = tuple[int, "int | None"]
@@ -31,9 +31,8 @@ def path_value(rewards: Sequence[float], steps: int, cost_per_step: float) -> fl
     return total - steps * cost_per_step
 
 
-def plan_steps(path: Path, actions: Mapping[int, Action]) -> list[Step]:
-    """The :data:`Step` list of one path (see the module text); ``actions`` holds at least the
-    Actions of the path's next State (a closing action must exist and be no later than the Reward)."""
+def plan_steps(path: Path) -> list[Step]:
+    """The :data:`Step` list of one path (see the module text)."""
     steps: list[Step] = []
     seen: set[int] = set()
     # action_lists holds the action_ids of every node after the start (Rewards have none)
@@ -44,9 +43,8 @@ def plan_steps(path: Path, actions: Mapping[int, Action]) -> list[Step]:
                 steps.append((action, node))
     nxt = path.next_state
     if nxt is not None:
-        for action in nxt.action_ids:
-            created = actions.get(action)
-            if action not in seen and created is not None and created.t_ns <= path.end_t:
+        for action, created in zip(nxt.action_ids, nxt.created, strict=True):
+            if action not in seen and created is not None and created <= path.end_t:
                 seen.add(action)
                 steps.append((action, nxt.id))
     else:

@@ -8,6 +8,7 @@ from projections.episode_memory.records import (
     Key,
     NextState,
     Path,
+    PlanNodes,
     Reading,
     Reward,
     SearchRange,
@@ -17,6 +18,6 @@ from projections.episode_memory.records import (
 from projections.episode_memory.window import PerceptionWindow
 
 __all__ = [
-    "Action", "ChainNode", "EpisodeMemoryProjector", "Key", "NextState", "Path", "PerceptionWindow", "Reading",
+    "Action", "ChainNode", "EpisodeMemoryProjector", "Key", "NextState", "Path", "PlanNodes", "PerceptionWindow", "Reading",
     "Reward", "SearchRange", "SimilarReadings", "State",
 ]

@@ -41,6 +41,7 @@ from projections.episode_memory.records import (
     Key,
     NextState,
     Path,
+    PlanNodes,
     Reading,
     Reward,
     SearchRange,
@@ -192,7 +193,11 @@ class EpisodeMemoryProjector:
         if nxt >= len(self._state_keys):
             return None
         state = self._states[self._state_keys[nxt][1]]
-        return NextState(state.id, state.action_ids)
+        return NextState(state.id, state.action_ids, tuple(self._created(a) for a in state.action_ids))
+
+    def _created(self, action_id: int) -> int | None:
+        action = self._actions.get(action_id)
+        return action.t_ns if action is not None else None
 
     def chain_after(self, t_ns: int, node_id: int, limit: int) -> list[ChainNode]:
         """``memory_chain_after``: the chain's States and Rewards strictly after ``(t_ns, node_id)``,
@@ -200,13 +205,11 @@ class EpisodeMemoryProjector:
         at = bisect.bisect_right(self._chain, (int(t_ns), int(node_id)))
         return self._chain_nodes[at:at + max(0, int(limit))]
 
-    def state_values(self, ids: Sequence[int]) -> list[State]:
-        """``decision_state_values``: the given States, by id."""
-        return sorted((s for s in map(self._states.get, {int(i) for i in ids}) if s is not None), key=_id)
-
-    def actions(self, ids: Sequence[int]) -> list[Action]:
-        """``decision_actions``: the given Actions, by id."""
-        return sorted((a for a in map(self._actions.get, {int(i) for i in ids}) if a is not None), key=_id)
+    def plan_nodes(self, state_ids: Sequence[int], action_ids: Sequence[int]) -> PlanNodes:
+        """``decision_plan_nodes``: the given States and Actions (those the memory holds), by id."""
+        states = {i: s for i in sorted({int(i) for i in state_ids}) if (s := self._states.get(i)) is not None}
+        actions = {i: a for i in sorted({int(i) for i in action_ids}) if (a := self._actions.get(i)) is not None}
+        return PlanNodes(states, actions)
 
     def action_count(self, direction: str | None = None) -> int:
         """``engine_action_count``: Actions in memory (of ``direction`` when given)."""
@@ -227,10 +230,6 @@ class EpisodeMemoryProjector:
         """Nodes held per label (for benchmarks and tests)."""
         return {"Action": len(self._actions), "Perception": len(self.readings), "State": len(self._states),
                 "Reward": len(self._rewards)}
-
-
-def _id(record: State | Action) -> int:
-    return record.id
 
 
 def _insert(keys: list, key: object) -> None:

@@ -99,6 +99,15 @@ class NextState(msgspec.Struct, frozen=True):
 
     id: int
     action_ids: tuple[int, ...] = ()
+    created: tuple[int | None, ...] = ()
+    """The creation time of each of ``action_ids`` (None for an Action the memory does not hold)."""
+
+
+class PlanNodes(msgspec.Struct, frozen=True):
+    """The States and Actions a chosen plan names, by id (``decision_plan_nodes``)."""
+
+    states: dict[int, State] = msgspec.field(default_factory=dict)
+    actions: dict[int, Action] = msgspec.field(default_factory=dict)
 
 
 class Path(msgspec.Struct, frozen=True):

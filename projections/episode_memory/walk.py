@@ -25,11 +25,12 @@ class Segment(msgspec.Struct, frozen=True):
     more may follow (the Neo4j memory reads further States to find each path's next State)."""
 
 
-def next_state_in(nodes: Sequence[ChainNode], after: int) -> NextState | None:
-    """The first State of ``nodes`` after position ``after``, or None."""
+def next_state_in(nodes: Sequence[ChainNode], after: int, created: Callable[[int], int | None]) -> NextState | None:
+    """The first State of ``nodes`` after position ``after``, or None; ``created(action_id)`` gives
+    the creation time of each of its macro-actions (None for one the memory does not hold)."""
     for node in nodes[after + 1:]:
-        if isinstance(node, State):
-            return NextState(node.id, node.action_ids)
+        if type(node) is State:
+            return NextState(node.id, node.action_ids, tuple(created(a) for a in node.action_ids))
     return None
 
 
@@ -39,35 +40,32 @@ def chain_paths(segments: Sequence[Segment], max_hops: int, cost_per_step: float
     ``max_paths`` by (value desc, start rank, steps, node ids); ``next_state(segment, position)``
     gives the first State after the node at ``position`` (the path's final Reward)."""
     found = []
+    walked: list[tuple[tuple[int, ...], tuple[tuple[int, ...], ...], tuple[float, ...]]] = []
     for seg_index, seg in enumerate(segments):
-        nodes = seg.nodes
-        ids = None
+        nodes = seg.nodes[: max_hops + 1]
+        ids = tuple(n.id for n in nodes)
+        values: list[float] = []
         total = 0.0
-        for steps in range(1, min(max_hops, len(nodes) - 1) + 1):
+        for steps in range(1, len(nodes)):
             node = nodes[steps]
             if type(node) is Reward:
-                if ids is None:
-                    ids = tuple(n.id for n in nodes[: max_hops + 1])
+                values.append(node.value)
                 total = total + node.value  # left to right, as a sum along the path
-                found.append((total - steps * cost_per_step, seg.rank, steps, ids[: steps + 1], seg_index))
-    found.sort(key=lambda f: (-f[0], f[1], f[2], f[3]))
+                # sorted as is: value desc, rank, steps, node ids (never equal past them)
+                found.append((-(total - steps * cost_per_step), seg.rank, steps, ids[: steps + 1], seg_index, len(values)))
+        lists = tuple(n.action_ids if type(n) is State else () for n in nodes[1:]) if values else ()
+        walked.append((ids, lists, tuple(values)))
+    found.sort()
     paths = []
-    lists: dict[int, tuple[tuple[int, ...], ...]] = {}
     after: dict[int, NextState | None] = {}  # paths from several starts often end at the same Reward
-    for value, rank, steps, node_ids, seg_index in found[:max_paths]:
+    for negative, rank, steps, node_ids, seg_index, count in found[:max_paths]:
         seg = segments[seg_index]
-        nodes = seg.nodes
-        if seg_index not in lists:
-            lists[seg_index] = tuple(n.action_ids if type(n) is State else ()
-                                     for n in nodes[1: min(max_hops, len(nodes) - 1) + 1])
-        end = nodes[steps]
-        assert isinstance(end, Reward)
+        _, lists, values = walked[seg_index]
+        end = seg.nodes[steps]
         if end.id not in after:
             after[end.id] = next_state(seg, steps)
         paths.append(Path(
-            start=nodes[0].id, rank=rank, steps=steps, value=value,
-            rewards=tuple(n.value for n in nodes[1: steps + 1] if type(n) is Reward),
-            node_ids=node_ids, action_lists=lists[seg_index][:steps], end_t=end.t_ns, end_action=end.action_id,
-            next_state=after[end.id],
+            start=node_ids[0], rank=rank, steps=steps, value=-negative, rewards=values[:count], node_ids=node_ids,
+            action_lists=lists[:steps], end_t=end.t_ns, end_action=end.action_id, next_state=after[end.id],
         ))
     return paths

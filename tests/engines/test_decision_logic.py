@@ -6,11 +6,11 @@ import pytest
 
 from mhbp.engines import paths as _paths
 from mhbp.engines import similarity as _similarity
-from mhbp.engines.memory import Action, NextState, Path, Reading
+from mhbp.engines.memory import NextState, Path, Reading
 from mhbp.engines.similarity import Cluster
 from mhbp.actions.macro import parse_calls_json
 from mhbp.errors import GraphError
-from recorders.events import CandidatePath, MicroCall
+from recorders.events import CandidatePath
 
 
 def reading(rid: int, name: str, t_ns: int, value: float = 0.0) -> Reading:
@@ -68,13 +68,10 @@ def test_plan_steps_add_the_closing_action_that_earned_the_reward():
         return Path(start=1, rank=0, steps=3, value=5.0, rewards=(5.0,), node_ids=(1, 2, 3, 4),
                     action_lists=((), (11,), ()), end_t=30, end_action=end_action, next_state=next_state)
 
-    def action(aid: int, t_ns: int) -> Action:
-        return Action(id=aid, t_ns=t_ns, calls=(MicroCall("function_0004"),))
-
-    known = {12: action(12, 25), 13: action(13, 35)}
-    assert _paths.plan_steps(path(NextState(40, (12, 13))), known) == [(11, 3), (12, 40)]  # 13 came after the reward
-    assert _paths.plan_steps(path(NextState(40, (12, 99))), known) == [(11, 3), (12, 40)]  # 99 is not in memory
-    assert _paths.plan_steps(path(None, end_action=14), {}) == [(11, 3), (14, None)]
+    assert _paths.plan_steps(path(NextState(40, (12, 13), (25, 35)))) == [(11, 3), (12, 40)]  # 13 came after the reward
+    assert _paths.plan_steps(path(NextState(40, (12, 99), (25, None)))) == [(11, 3), (12, 40)]  # 99 is not in memory
+    assert _paths.plan_steps(path(NextState(40, (11, 12), (5, 30)))) == [(11, 3), (12, 40)]  # 11 is replayed once
+    assert _paths.plan_steps(path(None, end_action=14)) == [(11, 3), (14, None)]
     candidate = _paths.candidate(path(None, end_action=14), [(11, 3), (14, None)], 0.5)
     assert candidate == CandidatePath(1, (1, 2, 3, 4), (5.0,), 3, 5.0 - 1.5, (11, 14))
 

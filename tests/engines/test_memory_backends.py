@@ -11,6 +11,7 @@ memory's one-statement cycle read must also equal the same reads composed from s
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import msgspec
 import numpy as np
@@ -18,7 +19,7 @@ import pytest
 
 from mhbp.config.model import RunConfig
 from mhbp.engines import similarity
-from mhbp.engines.memory import DecisionRequest
+from mhbp.engines.memory import DecisionRequest, NextState, Path
 from mhbp.engines.memory.inproc import InProcessMemory
 from mhbp.engines.memory.neo4j import Neo4jMemory
 from mhbp.graphdb.read import GraphReader
@@ -33,6 +34,7 @@ from recorders.events import (
     StateCreated,
 )
 from tests.factories import decision_graph as g
+from tests.factories.queries import TEST_QUERIES
 
 NAMES = ("A", "B", "C", "D", "E")
 WINDOW = 12
@@ -96,7 +98,29 @@ def typed(value) -> bool:
     return value is None or isinstance(value, (int, float))
 
 
-def ask_both(a, b, rng: np.random.Generator, events: list[Event], rel: str) -> int:
+def apoc_paths(driver, database: str, run_id: str, starts: list[int], rel_filter: str, max_hops: int,
+               cost_per_step: float, max_paths: int) -> list[Path]:
+    """The paths APOC expands along the graph's own chain relationships (``tests/cypher/``): the
+    reference both memories' walk of the chain as a list must equal."""
+    rows, _, _ = driver.execute_query(
+        TEST_QUERIES.load("decision_paths_apoc"),
+        {"run": run_id, "starts": [{"id": s, "rank": r} for r, s in enumerate(starts)], "rel_filter": rel_filter,
+         "max_hops": max_hops, "cost_per_step": cost_per_step, "max_paths": max_paths},
+        database_=database,
+    )
+    def next_state(r) -> NextState | None:
+        if r["next_state"] is None:
+            return None
+        created = {a: t for a, t in r["next_action_times"] if a is not None}
+        return NextState(r["next_state"], tuple(r["next_actions"]), tuple(created.get(a) for a in r["next_actions"]))
+
+    return [Path(start=r["start"], rank=r["rank"], steps=r["steps"], value=r["value"], rewards=tuple(r["rewards"]),
+                 node_ids=tuple(r["node_ids"]), action_lists=tuple(tuple(a) for a in r["action_lists"]),
+                 end_t=r["end_t"], end_action=r["end_action"], next_state=next_state(r))
+            for r in rows]
+
+
+def ask_both(a, b, rng: np.random.Generator, events: list[Event], rel: str, reference) -> int:
     """Ask both memories every query with random arguments; returns how many non-empty answers matched."""
     readings = [e for e in events if isinstance(e, PerceptionRecorded)]
     states = [e.state_id for e in events if isinstance(e, StateCreated)]
@@ -140,9 +164,13 @@ def ask_both(a, b, rng: np.random.Generator, events: list[Event], rel: str) -> i
             rel_filter=f"{rel}>", max_hops=int(rng.integers(1, 8)), cost_per_step=float(rng.choice([0.0, 0.5])),
             max_paths=int(rng.choice([2, 200])),
         )
-        before = b.round_trips
+        before = b.statements.copy()
         one = b.decision_inputs(request)
-        assert b.round_trips == before + 1, "a cycle's reads are one statement"
+        asked = b.statements - before
+        assert set(asked) <= {"decision_cycle_readings", "decision_cycle_chains"}, asked
+        assert asked["decision_cycle_readings"] == 1
+        if asked["decision_cycle_chains"] > 1:  # another chunk of clusters only while too few States were found
+            assert len(one.similar) < request.max_similar, asked
         same(a.decision_inputs(request), one)
         same(one, b.decision_inputs_composed(request))
     if states:
@@ -151,10 +179,14 @@ def ask_both(a, b, rng: np.random.Generator, events: list[Event], rel: str) -> i
         for hops, cost, most in ((1, 0.0, 200), (4, 0.5, 200), (9, 0.0, 3)):
             rows = a.paths(starts, f"{rel}>", hops, cost, most)
             same(rows, b.paths(starts, f"{rel}>", hops, cost, most))
+            same(rows, reference(starts, f"{rel}>", hops, cost, most))
         same(a.paths(starts, "OTHER>", 4, 0.0, 200), [])
         some = [int(i) for i in rng.choice(ids, size=min(8, len(ids)), replace=False)]
-        same(a.state_values(some + states[:3]), b.state_values(some + states[:3]))
-        same(a.actions(some), b.actions(some))
+        for state_ids, action_ids in ((some + states[:3], some), ([], some[:2] + some[:2])):
+            mine, theirs = a.plan_nodes(state_ids, action_ids), b.plan_nodes(state_ids, action_ids)
+            assert mine == theirs and typed(mine) and typed(theirs)
+            same(mine.states, theirs.states)
+            same(mine.actions, theirs.actions)
     for t, n in [node_keys[int(j)] for j in rng.integers(len(node_keys), size=4)] + [(0, 0), (10**12, 0)]:
         for limit in (0, 1, 7, 10_000):  # the transitions since a point (the graph engine's read)
             same(a.chain_after(t, n, limit), b.chain_after(t, n, limit))
@@ -180,7 +212,7 @@ def test_both_memories_answer_every_query_alike(seed, neo4j_driver, neo4j_settin
                     memory.process_event(index, events[index])
             done = cut
             neo.sync()
-            hits += ask_both(inproc, neo, rng, events[:cut], rel)
+            hits += ask_both(inproc, neo, rng, events[:cut], rel, functools.partial(apoc_paths, neo4j_driver, db, run_id))
         assert hits > 20, "the random queries found too little to compare"
     finally:
         g.delete(neo4j_driver, db, run_id)

@@ -11,7 +11,7 @@ import pytest
 from mhbp.config.model import RunConfig
 from mhbp.engines.base import EngineContext
 from mhbp.engines.decision import DecisionEngine
-from mhbp.engines.memory import Action, InProcessMemory, Path, Reading, Reward, State
+from mhbp.engines.memory import Action, InProcessMemory, NextState, Path, Reading, Reward, State
 from mhbp.ids import IdCounter
 from recorders.events import DecisionMade, MacroActionCreated
 from tests.factories import decision_graph as g
@@ -72,7 +72,7 @@ def test_the_in_process_memory_holds_the_events_own_calls(monkeypatch) -> None:
     episode, ids = two_rewards()
     memory = fed(config, episode)
     made = next(e for e in episode.events if isinstance(e, MacroActionCreated))
-    (action,) = memory.actions([ids["a1"]])
+    action = memory.plan_nodes([], [ids["a1"]]).actions[ids["a1"]]
     assert isinstance(action, Action) and action.calls is made.calls
     assert memory.action_at(0) is action, "the same record, not a copy"
 
@@ -93,11 +93,12 @@ def test_every_answer_is_a_typed_record() -> None:
     assert all(isinstance(r, Reading) for r in memory.current_perceptions(3))
     (path,) = memory.paths([ids["s1"]], "SEQUENCE>", 3, 0.0, 10)
     assert isinstance(path, Path) and path.node_ids == (ids["s1"], ids["r1"])
-    assert path.next_state is not None and path.next_state.id == ids["s2"] and path.next_state.action_ids == (ids["a1"],)
+    assert path.next_state == NextState(ids["s2"], (ids["a1"],), (g.ns(2.0),)), "with its actions' creation times"
     chain = memory.chain_after(0, 0, 10)
     assert [type(n) for n in chain] == [State, Reward, State]
     assert chain[1] == Reward(id=ids["r1"], t_ns=g.ns(3.0), value=5.0, source="tutor", action_id=ids["a1"])
-    assert memory.state_values([ids["s2"], ids["r1"], ids["s2"]]) == [chain[2]], "each State once; a Reward is no State"
+    nodes = memory.plan_nodes([ids["s2"], ids["r1"], ids["s2"]], [ids["a1"], 999])
+    assert nodes.states == {ids["s2"]: chain[2]} and list(nodes.actions) == [ids["a1"]], "each once; a Reward is no State"
     assert memory.states_after([(0, 0), (g.ns(3.0), ids["r1"]), (g.ns(99.0), 0)]) == [ids["s1"], ids["s2"], None]
     with pytest.raises(AttributeError):
         chain[0].id = 5  # type: ignore[misc]  # frozen: a record is shared, never changed

@@ -27,6 +27,7 @@ from projections.episode_memory.records import (
     Key,
     NextState,
     Path,
+    PlanNodes,
     Reading,
     Reward,
     SearchRange,
@@ -36,7 +37,7 @@ from projections.episode_memory.records import (
 
 __all__ = [
     "MEMORY_KINDS", "Action", "ChainNode", "DecisionInputs", "DecisionRequest", "EpisodeMemory", "InProcessMemory",
-    "Key", "NextState", "Path", "Reading", "Reward", "SearchRange", "SimilarReadings", "State", "check_kind",
+    "Key", "NextState", "Path", "PlanNodes", "Reading", "Reward", "SearchRange", "SimilarReadings", "State", "check_kind",
     "open_memory",
 ]
 

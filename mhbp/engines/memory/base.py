@@ -7,21 +7,20 @@ Every answer is a typed record of :mod:`projections.episode_memory.records` (re-
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from typing import Protocol, runtime_checkable
 
 import msgspec
 
 from mhbp.errors import ConfigError, did_you_mean
 from projections.episode_memory.records import (
-    Action,
     ChainNode,
     Key,
     Path,
+    PlanNodes,
     Reading,
     SearchRange,
     SimilarReadings,
-    State,
 )
 from recorders.events import Event
 
@@ -51,15 +50,12 @@ class DecisionRequest(msgspec.Struct, frozen=True):
 
 
 class DecisionInputs(msgspec.Struct, frozen=True):
-    """All a cycle reads: similar States, their paths, and what the paths' plans need."""
+    """All a cycle reads to value its paths: similar States and their paths (the States and
+    Actions of the plan it then chooses come from :meth:`EpisodeMemory.plan_nodes`)."""
 
     similar: tuple[int, ...] = ()
     paths: tuple[Path, ...] = ()
-    """Best first (``decision_paths``)."""
-    states: Mapping[int, State] = msgspec.field(default_factory=dict)
-    """Every State on a path after its start, and each path's next State, by id."""
-    actions: Mapping[int, Action] = msgspec.field(default_factory=dict)
-    """Every Action a path may replay (and each next State's), by id."""
+    """Best first (``decision_paths``), each with its next State's closing-action times."""
     action_count: int = 0
     """Actions in memory, counted up to 2 (enough to brainstorm?)."""
 
@@ -95,17 +91,14 @@ class EpisodeMemory(Protocol):
         """Forward paths along the chain from the start States to Rewards, best first."""
         ...
 
-    def state_values(self, ids: Sequence[int]) -> list[State]:
-        """The given States (each once), by id."""
+    def plan_nodes(self, state_ids: Sequence[int], action_ids: Sequence[int]) -> PlanNodes:
+        """The given States and Actions (those it holds), by id: what a chosen plan expects after
+        each step, and what it replays."""
         ...
 
     def chain_after(self, t_ns: int, node_id: int, limit: int) -> list[ChainNode]:
         """The States and Rewards of the chain after ``(t_ns, node_id)`` in ``(t_ns, id)`` order (the
         transitions since a point: what the ``graph`` engine learns from)."""
-        ...
-
-    def actions(self, ids: Sequence[int]) -> list[Action]:
-        """The given Actions (each once), by id."""
         ...
 
     def action_count(self, direction: str | None = None) -> int: ...
@@ -117,7 +110,7 @@ class EpisodeMemory(Protocol):
     def perception_names(self) -> int: ...
 
     def decision_inputs(self, request: DecisionRequest) -> DecisionInputs:
-        """Everything a Decision cycle reads (Neo4j: in as few round trips as the data needs)."""
+        """What a Decision cycle reads to value its paths (Neo4j: in as few round trips as the data needs)."""
         ...
 
 

@@ -3,28 +3,18 @@ Neo4j backend reads the same with fewer round trips, ``mhbp.engines.memory.neo4j
 
 from __future__ import annotations
 
-from collections.abc import Iterable
-from itertools import chain
-
 from mhbp.engines import similarity as _similarity
 from mhbp.engines.memory.base import DecisionInputs, DecisionRequest, EpisodeMemory
-from projections.episode_memory.records import Path
 
 
 def gather(memory: EpisodeMemory, req: DecisionRequest) -> DecisionInputs:
-    """Similar States (see ``similarity``), their paths, and the States and Actions on them."""
+    """Similar States (see ``similarity``) and their paths."""
     similar = similar_states(memory, req)
     count = min(2, memory.action_count())
     if not similar:
         return DecisionInputs(action_count=count)
     paths = memory.paths(similar, req.rel_filter, req.max_hops, req.cost_per_step, req.max_paths)
-    state_ids, action_ids = path_ids(paths)
-    return DecisionInputs(
-        similar=tuple(similar), paths=tuple(paths),
-        states={s.id: s for s in memory.state_values(state_ids)},
-        actions={a.id: a for a in memory.actions(action_ids)},
-        action_count=count,
-    )
+    return DecisionInputs(similar=tuple(similar), paths=tuple(paths), action_count=count)
 
 
 def similar_states(memory: EpisodeMemory, req: DecisionRequest) -> list[int]:
@@ -48,19 +38,3 @@ def pick_ranked(ranked: list[tuple[int, int]], req: DecisionRequest, states_afte
         if len(picked) >= req.max_similar:
             break
     return picked
-
-
-def path_ids(paths: Iterable[Path]) -> tuple[list[int], list[int]]:
-    """Ids of the States (after each start, and each next State) and of the Actions the paths name, ascending."""
-    flat = chain.from_iterable
-    states: set[int] = set()
-    actions: set[int] = set()
-    for p in paths:
-        states.update(p.node_ids[1:])
-        actions.update(flat(p.action_lists))
-        if p.next_state is not None:
-            states.add(p.next_state.id)
-            actions.update(p.next_state.action_ids)
-        if p.end_action is not None:
-            actions.add(p.end_action)
-    return sorted(states), sorted(actions)

@@ -1,3 +1,6 @@
+// The reference for the episode memories' path walk (tests only; the application walks the chain
+// as a list, projections/episode_memory/walk.py): the same paths expanded by APOC along the
+// graph's own chain relationships.
 // getPathsToRewards (thesis fig. 37, bounded): forward paths along the State/Reward chain from each
 // similar State to Rewards, at most $max_hops relationships. APOC prunes while expanding
 // (NODE_PATH uniqueness: no node twice on a path), and takes both the relationship type
