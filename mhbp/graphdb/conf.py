@@ -1,4 +1,21 @@
-"""Settings of the local Neo4j server: its folders, ports, memory, and the ``neo4j.conf`` written from them."""
+"""Settings of the local Neo4j server: its folders, ports, memory, and the ``neo4j.conf`` written from them.
+
+Memory (the defaults of :class:`ServerConfig`; this machine has 24 GiB and 2 cores shared with other
+work, so the server takes what a 1M-node run needs, not what it could): a heap of 1 GiB growing to
+3 GiB, a 1 GiB page cache, at most 2 GiB for all transactions together and 1 GiB for any one.
+
+* A 1M-node run (``bench/decision_latency.py --sizes 1000000``) is about 0.6 GiB of store and
+  indexes, so a 1 GiB page cache holds it, and the Decision Engine's reads (index seeks and short
+  index-ordered lists) never wait for the disk.
+* The projector's batches and the reads of a cycle take a few MiB each; what once took the whole
+  transaction pool (1.4 GiB, 70% of a 2 GiB heap, "MemoryPoolOutOfMemoryError" on a projector batch
+  at 1M nodes) were the big queries beside them (the thesis's unbounded fig. 37 path query, another
+  user's work on a shared server). A 1 GiB cap per transaction stops such a query alone, with a
+  clear error, and leaves the other 1 GiB of the 2 GiB pool to the projector and the engine; the
+  3 GiB heap leaves the pool's 2 GiB plus room for the server's own caches.
+* Worst case, the process stays near 4.5 GiB (heap, page cache, the JVM's own), a fifth of the
+  machine; at rest it holds about 1.5 GiB.
+"""
 
 from __future__ import annotations
 
@@ -37,8 +54,12 @@ class ServerConfig:
     bolt_port: int = DEFAULT_BOLT_PORT
     http_port: int = DEFAULT_HTTP_PORT
     heap_initial: str = "1g"
-    heap_max: str = "2g"
-    pagecache: str = "512m"
+    heap_max: str = "3g"
+    pagecache: str = "1g"
+    transaction_total_max: str = "2g"
+    """``dbms.memory.transaction.total.max``: all transactions together (see the module text)."""
+    transaction_max: str = "1g"
+    """``db.memory.transaction.max``: any one transaction."""
     start_timeout: float = START_TIMEOUT_S
     extra_jvm: tuple[str, ...] = field(default=())
     class_archive: bool = True  # use (or create) the JVM class-data-sharing archive, see mhbp._neo4j_cds
@@ -95,6 +116,8 @@ def write_conf(cfg: ServerConfig, install: Install) -> None:
         f"server.memory.heap.initial_size={cfg.heap_initial}",
         f"server.memory.heap.max_size={cfg.heap_max}",
         f"server.memory.pagecache.size={cfg.pagecache}",
+        f"dbms.memory.transaction.total.max={cfg.transaction_total_max}",
+        f"db.memory.transaction.max={cfg.transaction_max}",
         f"server.directories.data={cfg.data_dir}",
         f"server.directories.logs={cfg.logs_dir}",
         f"server.directories.plugins={install.plugins}",

@@ -43,7 +43,7 @@ def _config(base: Path) -> ServerConfig:
         http = _free_port()
     return ServerConfig(
         home=base / "mhbp" / "neo4j", cache=paths.cache_dir(), bolt_port=bolt, http_port=http,
-        heap_initial="256m", heap_max="1g", pagecache="128m",
+        heap_initial="256m", heap_max="1g", pagecache="128m", transaction_total_max="600m", transaction_max="300m",
     )
 
 
@@ -105,6 +105,18 @@ def test_write_and_read_through_the_driver(server: ServerConfig, run_id: str) ->
     finally:
         driver.execute_query(TEST_QUERIES.load("db_probe_delete"), run=run_id, database_=settings.database)
         driver.close()
+
+
+def test_the_server_caps_transaction_memory(server: ServerConfig) -> None:
+    """All transactions together and any one of them get the caps of the config (mhbp/graphdb/conf.py)."""
+    settings = neo4j_server.local_settings(start=False, cfg=server)
+    driver = open_driver(settings)
+    try:
+        records, _, _ = driver.execute_query(TEST_QUERIES.load("db_memory_settings"), database_=settings.database)
+    finally:
+        driver.close()
+    assert {r["name"]: r["value"] for r in records} == {
+        "db.memory.transaction.max": "300.00MiB", "dbms.memory.transaction.total.max": "600.00MiB"}
 
 
 def test_listens_on_loopback_only(server: ServerConfig) -> None:
