@@ -4,9 +4,10 @@ Memory (the defaults of :class:`ServerConfig`; this machine has 24 GiB and 2 cor
 work, so the server takes what a 1M-node run needs, not what it could): a heap of 1 GiB growing to
 3 GiB, a 1 GiB page cache, at most 2 GiB for all transactions together and 1 GiB for any one.
 
-* A 1M-node run (``bench/decision_latency.py --sizes 1000000``) is about 0.6 GiB of store and
-  indexes, so a 1 GiB page cache holds it, and the Decision Engine's reads (index seeks and short
-  index-ordered lists) never wait for the disk.
+* A 1M-node run (``bench/decision_latency.py --sizes 1000000``) is about 1.1 GiB on disk: 0.45 GiB
+  of properties, 0.55 GiB of indexes, 30 MiB of node and relationship records. A 1 GiB page cache
+  holds what a Decision cycle touches (the indexes it seeks, the properties of the nodes it reads),
+  so its reads do not wait for the disk.
 * The projector's batches and the reads of a cycle take a few MiB each; what once took the whole
   transaction pool (1.4 GiB, 70% of a 2 GiB heap, "MemoryPoolOutOfMemoryError" on a projector batch
   at 1M nodes) were the big queries beside them (the thesis's unbounded fig. 37 path query, another
