@@ -106,7 +106,7 @@ class Session:
         # Building the engines and the task checks the config against the body: a config or body
         # they refuse (unknown motor, a scripted task without its sites …) stops here, before the
         # caller opens any file.
-        engines = build_engines(config, seed, graph_sink.reader, self.controller, ids, memory)
+        engines = build_engines(config, seed, self.controller, ids, memory)
         task = TaskEnvironment(config, seed, self.controller, ids, engines.understanding.from_task)
         timers = Timers(config, decision=engines.decision is not None, extra=config.engines.extra)
         self.agent = Agent(
