@@ -105,7 +105,15 @@ class BabblingSection:
     """``repeat``: one micro-action, same parameters, n times (fig. 32). ``in_out`` (experiment 7):
     ``out`` repeats one micro-action with fresh random parameters, ``in`` combines different perceptions."""
     interval_seconds: float = ranged(2.0, 0, 86_400.0)
-    """Own timer of the baseline (uncoordinated with the Decision Engine); 0 = only when asked."""
+    """Own timer of the baseline (uncoordinated with the Decision Engine); 0 = only when asked.
+    Without ``own_timer``, the time after a babble at which it is "time to Babble" again."""
+    own_timer: bool = True
+    """True: ``interval_seconds`` drives a babbling timer of its own (the baseline's, "not coordinated
+    with the Decision Engine"). False (experiment 11, exploration "only when the Decision Engine
+    cannot decide"): no timer of its own; when the Decision Engine explores, it babbles instead of
+    brainstorming once ``interval_seconds`` (grown by ``decrease_rate``) have passed since its last
+    babble, as its log shows ("no actions to brainstorm or time to Babble. Lets do some babbling",
+    figs. 43, 44). Left out of the header when True, so runs without it keep their run ids."""
     min_repeat: int = ranged(2, 1, 100)
     max_repeat: int = ranged(5, 1, 100)
     """n in fig. 32 is drawn from [min_repeat, max_repeat]; also MacroActionMaxSize for babbling."""
@@ -291,6 +299,9 @@ class RunConfig:
             data["engines"][name] = _plain(dataclasses.asdict(settings))
         for section, key in HOW_NOT_WHAT:
             data[section].pop(key, None)
+        for section, key in DEFAULT_LEFT_OUT:
+            if data[section].get(key) == getattr(type(getattr(self, section))(), key):
+                data[section].pop(key)
         if self.task == TaskSection():
             data.pop("task")
         return data
@@ -298,6 +309,10 @@ class RunConfig:
 
 HOW_NOT_WHAT: tuple[tuple[str, str], ...] = (("decision", "memory"),)
 """``(section, key)`` of settings left out of the run header: they cannot change a run's events."""
+DEFAULT_LEFT_OUT: tuple[tuple[str, str], ...] = (("babbling", "own_timer"),)
+"""``(section, key)`` of settings added after logs were shipped: left out of the header at their
+default, so a run that does not use them has the header (and run id) it had before; a header
+without them reads the default."""
 
 
 def _plain(value: Any) -> Any:

@@ -150,6 +150,8 @@ class Agent:
         self._plan_active = False
         self._cycle_waiting = False
         self._babble_interval = config.babbling.interval_seconds
+        self._babble_due = ns(config.babbling.interval_seconds)
+        """Without ``babbling.own_timer``: when it is next "time to Babble" for :meth:`_explore`."""
         self.timers = Timers(config, decision=self.decision is not None, extra=config.engines.extra)
         self._emit_indexed(0, header)
 
@@ -329,14 +331,21 @@ class Agent:
 
     def _explore(self, now: int) -> None:
         """Brainstorm if memory holds two macro-actions, else babble — both ``out`` in the in/out mode
-        (perceiving is the ``in`` babble's job there);
+        (perceiving is the ``in`` babble's job there); without ``babbling.own_timer``, babble instead
+        when it is "time to Babble" (``babbling.interval_seconds`` since this method last babbled);
         a disabled engine (``brainstorm.enabled`` / ``babbling.enabled`` false) is not asked."""
         made = False
-        if self.config.brainstorm.enabled:
+        if self.config.brainstorm.enabled and not self._time_to_babble(now):
             self.memory.sync()
             made = self._queue_action(self.brainstorm.brainstorm(now, direction=self._explore_direction()), urgent=True)
-        if not made:
-            self._fallback_babble(now, self._explore_direction())
+        if not made and self._fallback_babble(now, self._explore_direction()) and not self.config.babbling.own_timer:
+            self._babble_due = now + ns(self._babble_interval)
+            self._babble_interval *= 1.0 + self.config.babbling.decrease_rate
+
+    def _time_to_babble(self, now: int) -> bool:
+        """Fig. 43's "no actions to brainstorm or time to Babble": only when babbling has no timer of its own."""
+        b = self.config.babbling
+        return not b.own_timer and b.enabled and b.interval_seconds > 0 and now >= self._babble_due
 
     def _explore_direction(self) -> str | None:
         return "out" if self.config.babbling.mode == "in_out" else None

@@ -49,7 +49,7 @@ class Timers:
             self.due["joints"] = 0
         if c.tutor.kind == "scripted" and c.tutor.interval_seconds > 0:
             self.due["tutor"] = ns(c.tutor.interval_seconds)
-        if c.babbling.enabled and c.babbling.interval_seconds > 0:
+        if c.babbling.enabled and c.babbling.interval_seconds > 0 and c.babbling.own_timer:
             self.due["babbling"] = ns(c.babbling.interval_seconds)
         if c.brainstorm.enabled and c.brainstorm.interval_seconds > 0:
             self.due["brainstorm"] = ns(c.brainstorm.interval_seconds)

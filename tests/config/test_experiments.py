@@ -86,7 +86,9 @@ def test_cumulative_values_along_the_chain() -> None:
     assert c["experiment-09"].decision.max_hops == 10 == e11.decision.max_hops
     assert e11.decision.similarity_threshold == pytest.approx(0.1)
     assert c["experiment-10"].decision.similarity_threshold == pytest.approx(0.01)
-    assert e11.babbling.interval_seconds == 0.0 and e11.brainstorm.interval_seconds == 0.0
+    assert not e11.babbling.own_timer and e11.brainstorm.interval_seconds == 0.0  # no timers: only when undecided
+    assert e11.babbling.interval_seconds == 2.0  # when it is "time to Babble" again (figs. 43, 44)
+    assert c["experiment-10"].babbling.own_timer
     assert c["experiment-10"].babbling.interval_seconds > 0 and c["experiment-10"].brainstorm.interval_seconds > 0
     assert not e11.decision.explore_after_policy
     assert e11.tutor.probability == 0.5 and c["experiment-10"].tutor.probability == 1.0
