@@ -1,76 +1,60 @@
-"""Each experiment's thesis claim (mhbp/report/thesis_claims.py) on seeds 1-5, not only the
-shipped seed: every experiment is recorded at its shipped length (mhbp/replay/shipped.py) with the
-scripted tutor for each seed, judged, and its live graph dropped again.
+"""Each experiment's thesis claim (mhbp/report/thesis_claims.py) over many seeds, not only the
+shipped seed: what ``mhbp verify-thesis --seeds`` measures (mhbp/report/claims_run.py), with the
+wall time of each length beside it.
 
-    .venv/bin/python bench/thesis_seeds.py [--only experiment-08 …] [--seeds 1 2 3 4 5]
-                                           [--sim-seconds S] [--keep DIR] [--json]
+    .venv/bin/python bench/thesis_seeds.py [--only experiment-08 …] [--seeds 0-9] [--length shipped|thesis|both]
+                                           [--sim-seconds S] [--workers N] [--keep DIR] [--json]
 
-Prints one line per experiment (the verdict per seed, how many hold) and, with --json, one JSON
-object as the last line. Exits 1 when an experiment holds on fewer than 4 of 5 seeds.
+Prints one line per experiment and length (held/seeds, the share's exact 95% interval, the
+failing seeds) and, with --json, one JSON object as the last line. Exits 1 when an experiment
+holds on fewer than 80% of the seeds. The logs go to a temporary folder unless --keep names one
+(a --keep folder that holds them already is reused: nothing is recorded again).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import tempfile
-import time
 from pathlib import Path
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--only", nargs="*", default=None, help="experiments (default: all shipped)")
-    parser.add_argument("--seeds", nargs="*", type=int, default=[1, 2, 3, 4, 5])
-    parser.add_argument("--sim-seconds", type=float, default=None, help="override the shipped lengths")
-    parser.add_argument("--keep", type=Path, default=None, help="keep the logs in this folder")
+    parser.add_argument("--seeds", default="0-9", help="a range and/or a list, e.g. 0-9 or 1,3,5-7")
+    parser.add_argument("--length", default="shipped", help="shipped, thesis or both")
+    parser.add_argument("--sim-seconds", type=float, default=None, help="one length for every experiment")
+    parser.add_argument("--workers", type=int, default=1, help="1: in this process; more: a local Ray")
+    parser.add_argument("--keep", type=Path, default=None, help="keep the logs (and claims.json) in this folder")
     parser.add_argument("--json", action="store_true", help="print one JSON object as the last line")
     args = parser.parse_args()
 
-    from rich.progress import Progress
+    from mhbp.report.claims import DEFAULT_MIN_SHARE
+    from mhbp.report.claims_run import plan_claims, run_claims, select_experiments
+    from mhbp.sweep.tasks import parse_seeds
 
-    from mhbp.graphdb.connect import driver_or_open
-    from mhbp.replay.shipped import SHIPPED, select
-    from mhbp.report.thesis_claims import verdict_of_log
-    from mhbp.run.record import record, resolve_config
-    from projections.fingerprint import graph_drop
-
-    names = select(args.only)
-    driver, database, own = driver_or_open(None, None)
-    results: dict[str, dict] = {}
-    need = max(1, len(args.seeds) - 1)
-    with tempfile.TemporaryDirectory() as tmp, Progress() as progress:
-        folder = args.keep or Path(tmp)
-        folder.mkdir(parents=True, exist_ok=True)
-        task = progress.add_task("recording", total=len(names) * len(args.seeds))
-        for name in names:
-            seconds = args.sim_seconds or SHIPPED[name]
-            rows = []
-            for seed in args.seeds:
-                progress.update(task, description=f"{name} seed {seed}")
-                config = resolve_config(name, sim_seconds=seconds, tutor="scripted")
-                out = folder / f"{name}-s{seed}.mcap"
-                wall0 = time.perf_counter()
-                result = record(config, seed, out=out, driver=driver, database=database, handle_sigint=False)
-                wall = time.perf_counter() - wall0
-                graph_drop(driver, database, result.header.run_id)
-                _, verdict = verdict_of_log(out)
-                rows.append({"seed": seed, "holds": bool(verdict and verdict.holds),
-                             "evidence": verdict.evidence if verdict else "no claim", "wall_s": round(wall, 2),
-                             "kib": round(out.stat().st_size / 1024, 1)})
-                progress.advance(task)
-            held = sum(r["holds"] for r in rows)
-            results[name] = {"sim_seconds": seconds, "held": held, "of": len(rows), "robust": held >= need, "seeds": rows}
-            marks = " ".join(("✔" if r["holds"] else "✘") + str(r["seed"]) for r in rows)
-            progress.console.print(f"{name:14s} {seconds:5.0f} s  {marks}  {held}/{len(rows)}")
-            for r in rows:
-                progress.console.print(f"    seed {r['seed']}: {'✔' if r['holds'] else '✘'} {r['evidence']}  "
-                                       f"({r['wall_s']:.1f} s wall, {r['kib']:.0f} KiB)")
-    if own:
-        driver.close()
+    plan = plan_claims(select_experiments(args.only), parse_seeds(args.seeds), length=args.length, sim_seconds=args.sim_seconds)
+    with tempfile.TemporaryDirectory(prefix="mhbp-thesis-seeds-") as tmp:
+        folder = args.keep or Path(tmp) / "claims"
+        # one line per run and one per experiment and length as they finish
+        result = run_claims(plan, folder, workers=args.workers, resume=True, min_share=DEFAULT_MIN_SHARE,
+                            progress=False, echo=print)
+        walls = {}  # wall time of recording each length's runs in this invocation (a kept log counts 0)
+        for target in plan.targets:
+            tasks = json.loads((folder / target.folder / "sweep.json").read_text())["tasks"]
+            walls[target.label] = round(sum(t["wall_seconds"] or 0.0 for t in tasks), 1)
+    print(f"{plan.tasks} run(s), {len(result.recorded)} recorded in {result.wall_seconds:.1f} s wall "
+          f"(load {os.getloadavg()[0]:.1f})")
     if args.json:
-        print(json.dumps({"need": need, "experiments": results}, sort_keys=True))
-    raise SystemExit(0 if all(r["robust"] for r in results.values()) else 1)
+        rows = [{"experiment": r.experiment, "length": r.length, "sim_seconds": r.sim_seconds, "held": r.share.held,
+                 "of": r.share.n, "interval": [round(r.share.low, 4), round(r.share.high, 4)],
+                 "failing_seeds": [v.seed for v in r.failing]} for r in result.claims.rows]
+        print(json.dumps({"min_share": DEFAULT_MIN_SHARE, "seeds": list(plan.seeds), "experiments": rows,
+                          "recorded": len(result.recorded), "wall_seconds": round(result.wall_seconds, 1),
+                          "task_wall_seconds": walls}, sort_keys=True))
+    raise SystemExit(1 if result.claims.below() else 0)
 
 
 if __name__ == "__main__":
