@@ -140,8 +140,8 @@ def _measure_seeds(seeds: str, only: list[str] | None, sim_seconds: float | None
     seed_list = parse_seeds(seeds)
     plan = plan_claims(names, seed_list, length=length, sim_seconds=sim_seconds)
     check_out_dir(output, plan, resume=resume)
-    lengths = ", ".join(t.label for t in plan.targets) if len(plan.targets) <= 3 else \
-        f"{len(names)} experiment(s) at {len(plan.targets)} length(s)"
+    lengths = ", ".join(t.label for t in plan.targets) if len(plan.targets) <= 3 else f"{len(names)} experiment(s)" + (
+        f" at {len(plan.targets)} lengths" if len(plan.targets) > len(names) else "")
     typer.echo(f"verify-thesis: {lengths} × {len(seed_list)} seed(s) = {plan.tasks} run(s) into {output}/")
     progress = not quiet and Console(stderr=True).is_terminal
     result = run_claims(plan, output, workers=workers, resume=resume, min_share=share, progress=progress,

@@ -277,7 +277,7 @@ def run_claims(
     echo: Callable[[str], None] = print,
 ) -> ClaimsResult:
     """Record every target's sweep into ``out_dir`` (see the module docstring), judge, write the two files."""
-    from mhbp.sweep.run import SweepFailed, run_sweep  # deferred: the sweep driver loads the recorder
+    from mhbp.sweep.run import SweepFailed, SweepInterrupted, run_sweep  # deferred: the sweep driver loads the recorder
     from recorders.versions import current_versions
 
     start = time.perf_counter()
@@ -300,9 +300,13 @@ def run_claims(
                 watch.read()
                 failed.append(f"{target.label}: {exc.message}")
                 continue
+            except SweepInterrupted as exc:  # Ctrl-C: the finished logs are kept, no claims are written
+                raise SweepInterrupted(f"verify-thesis interrupted at {target.label}: {exc.message.removeprefix('sweep interrupted: ')}",
+                                       hint=f"finish it with the same options and --resume -o {out_dir}") from None
             watch.read()  # the last manifest, in case its rewrite fell in the same clock tick as the one before
             result.recorded += done.recorded
             result.reused += done.reused
+            bar.describe(f"{target.label}: judging {len(sweep.tasks)} log(s)")
             row = judge(target, sweep, folder, out_dir)
             rows.append(row)
             bar.line(row_line(row, min_share))

@@ -125,3 +125,26 @@ def test_options_of_a_seeds_run_need_seeds_and_seeds_take_no_logs(tmp_path: Path
     (tmp_path / "file").write_text("x")
     line = invoke("verify-thesis", "--seeds", "0-1", "--only", "experiment-01", "-o", tmp_path / "file").one_error_line()
     assert "is a file, not a folder" in line and (tmp_path / "file").read_text() == "x"
+
+
+@pytest.mark.slow
+def test_ctrl_c_keeps_the_finished_logs_writes_no_claims_and_resume_finishes(tmp_path: Path, neo4j_env) -> None:
+    from tests.harness import spawn
+
+    out = tmp_path / "stopped"
+    seeds = f"{BASE_SEED + 10}-{BASE_SEED + 13}"
+    args = ("verify-thesis", "--seeds", seeds, "--only", "experiment-01", "--sim-seconds", 30, "-o", out, "--min-share", 0)
+    with spawn(*args, env=neo4j_env) as child:
+        child.wait_for(lambda: any(out.glob("*/*.mcap")), "finished run", timeout=600)
+        child.interrupt()
+        result = child.finish()
+    assert result.code == 130, result.err
+    last = result.err_lines[-1]
+    assert last.startswith("error: verify-thesis interrupted at experiment-01 30 s") and f"--resume -o {out}" in last, last
+    assert not (out / "claims.json").exists() and not (out / "claims.md").exists(), "no claims from part of the runs"
+    kept = sorted(out.glob("*/*.mcap"))
+    assert 1 <= len(kept) < 4 and all(open_log(p).status().ended == "completed" for p in kept)
+    resumed = invoke(*args, "--resume")
+    assert resumed.code == 0, resumed.output
+    assert f"({4 - len(kept)} recorded, {len(kept)} kept from an earlier run)" in resumed.out
+    assert json.loads((out / "claims.json").read_text())["experiments"][0]["seeds"] == 4
