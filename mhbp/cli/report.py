@@ -50,10 +50,16 @@ def report(
         if run.log_status:
             typer.echo(f"warning: {run.source}: {run.log_status}", err=True)
     typer.echo(f"report on {len(result.figures)} run(s) written to {result.out_dir}/")
+    # deferred: the claims records, only when a report was written
+    from mhbp.report.claims import NOT_AVAILABLE, share_cell
+
     for fig in result.figures:
         v = result.verdicts.get(fig.run_id)
         if v is not None:
-            typer.echo(f"  {v.mark} {fig.experiment:14s} {v.evidence}")
+            seeds = f"  · seeds: {share_cell(result.claims.for_experiment(fig.experiment))}" if result.claims else ""
+            typer.echo(f"  {v.mark} {fig.experiment:14s} {v.evidence}{seeds}")
+    if result.claims is None:
+        typer.echo(f"  shares of seeds on which each claim holds: {NOT_AVAILABLE}")
     for path in (result.markdown, result.csv, *result.plots):
         typer.echo(f"  {path.name}")
 

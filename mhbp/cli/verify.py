@@ -7,6 +7,7 @@ on what share of the seeds its claim holds.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import typer
@@ -119,11 +120,8 @@ def _judge_logs(logs: list[Path] | None) -> None:
 
 def _measure_seeds(seeds: str, only: list[str] | None, sim_seconds: float | None, length: str, output: Path | None,
                    workers: int, resume: bool, min_share: float | None, quiet: bool) -> None:
-    import math
-
     # deferred: command body; 'mhbp --help' stays fast
     from rich.console import Console
-
     from mhbp.report.claims import DEFAULT_MIN_SHARE
     from mhbp.report.claims_run import check_out_dir, plan_claims, row_line, run_claims, select_experiments
     from mhbp.sweep.execute import SweepError

@@ -26,6 +26,8 @@ from mhbp.report.figures import OUTCOMES, RunFigures, RunTables, compute, descri
 from mhbp.report.load import load_runs
 from mhbp.report.minute_curves import curves
 from mhbp.report.minute_curves import plot as plot_minutes
+from mhbp.report.claims import NOT_AVAILABLE, Claims, seeds_text, share_cell, shipped_claims
+from mhbp.report.claims_stats import METHOD
 from mhbp.report.thesis_claims import CLAIMS, Verdict, verdict_of_log
 
 MINUTE_CURVES = ("experiment-11",)
@@ -51,6 +53,8 @@ class Report:
     """Run id → the verdict against its experiment's thesis claim (runs read from an .mcap log)."""
     minutes: dict[str, list[dict]] = field(default_factory=dict)
     """Run id → per-simulated-minute curves of an experiment-11 log (``minute_curves``)."""
+    claims: Claims | None = None
+    """The shares of seeds on which each claim holds (``data/claims.json``), None where there is none."""
 
 
 def default_logs() -> list[Path]:
@@ -86,11 +90,13 @@ def render_csv(figs: Sequence[RunFigures]) -> str:
 def render_markdown(
     runs: Sequence[RunTables], figs: Sequence[RunFigures], labels: Sequence[str],
     verdicts: dict[str, Verdict] | None = None,
+    claims: Claims | None = None,
 ) -> str:
-    """``report.md``: the figures table (with the thesis verdict), thesis vs this run per
-    experiment with the claim's check and evidence, then the plots."""
+    """``report.md``: the figures table (with the thesis verdict and the share of seeds on which
+    the claim holds), thesis vs this run per experiment with the claim's check and evidence, then
+    the plots."""
     verdicts = verdicts or {}
-    head = ["experiment", "thesis", "cycles", *OUTCOMES, "similar mean", "similar max", "best max", "best mean",
+    head = ["experiment", "thesis", "seeds", "cycles", *OUTCOMES, "similar mean", "similar max", "best max", "best mean",
             "rewards", "reward sum", "pain felt", "pain recorded"]
     lines = [
         "# mHBP experiments side by side",
@@ -100,20 +106,27 @@ def render_markdown(
         "*rewards* = tutor and painless-move feedback (penalties from the tutor included, pain not); "
         "*pain felt* = micro-actions clipped at a joint limit, *recorded* = those that became a penalty; "
         "*thesis* = ✔ when the run shows what the thesis reported (the check of "
-        "`mhbp/report/thesis_claims.py`, read from the log), ✘ when not, – for tables without a log.",
+        "`mhbp/report/thesis_claims.py`, read from the log), ✘ when not, – for tables without a log; "
+        + (f"*seeds* = on how many of seeds {seeds_text(claims.seeds)} the experiment's claim holds, at each simulated length "
+           "measured (`data/claims.json`, written by `mhbp verify-thesis --seeds`)." if claims is not None
+           else f"*seeds* = the share of seeds on which the claim holds: {NOT_AVAILABLE}."),
         "",
         "| " + " | ".join(head) + " |",
         "|" + "|".join("---" if i == 0 else "---:" for i in range(len(head))) + "|",
     ]
     for label, f in zip(labels, figs):
         v = verdicts.get(f.run_id)
-        cells = [label, v.mark if v else "–", f.cycles, *(f.outcomes.get(o, 0) for o in OUTCOMES), f.similar_mean, f.similar_max,
+        cells = [label, v.mark if v else "–", share_cell(claims.for_experiment(f.experiment)) if claims else "n/a", f.cycles, *(f.outcomes.get(o, 0) for o in OUTCOMES), f.similar_mean, f.similar_max,
                  f.best_max, f.best_mean, f.rewards_count, f.rewards_sum, f.pain_felt, f.pain_recorded]
         lines.append("| " + " | ".join(_cell(c) for c in cells) + " |")
     lines += ["", "## Thesis versus this run", ""]
     for label, f, run in zip(labels, figs, runs):
         claim, v = CLAIMS.get(f.experiment), verdicts.get(f.run_id)
         check = [f"- **Check:** {v.mark} {claim.check} — {v.evidence}"] if claim and v else []
+        rows = claims.for_experiment(f.experiment) if claims else []
+        if rows:
+            check.append("- **Across seeds:** holds on " + "; ".join(f"{r.share.text()} at {r.sim_seconds:g} s" for r in rows)
+                         + f" (seeds {seeds_text(claims.seeds)}; {METHOD})")
         lines += [
             f"### {label}",
             "",
@@ -152,8 +165,13 @@ def render_minutes(figs: Sequence[RunFigures], labels: Sequence[str], minutes: d
     return "\n".join(lines) + ("\n" if lines else "")
 
 
-def write_report(inputs: Sequence[Path], out_dir: Path = DEFAULT_OUT, *, work_dir: Path | None = None) -> Report:
-    """Load every run, compute the figures, then write the report into ``out_dir``."""
+_SHIPPED = object()
+
+
+def write_report(inputs: Sequence[Path], out_dir: Path = DEFAULT_OUT, *, work_dir: Path | None = None,
+                 claims: Claims | None | object = _SHIPPED) -> Report:
+    """Load every run, compute the figures, then write the report into ``out_dir``; ``claims``:
+    the shares of seeds to show (default: ``data/claims.json`` where this checkout has one)."""
     if not inputs:
         raise MhbpError(
             f"no logs to report on: none given and no {shown(LOGS_DIR)}/experiment-*.mcap",
@@ -178,11 +196,12 @@ def write_report(inputs: Sequence[Path], out_dir: Path = DEFAULT_OUT, *, work_di
                     from recorders.reader import open_log  # deferred: only for experiment-11 logs
 
                     minutes[events.header.run_id] = curves(open_log(Path(path)).events()).rows()
+    shares: Claims | None = shipped_claims() if claims is _SHIPPED else claims  # type: ignore[assignment]
     runs.sort(key=lambda r: (r.experiment, r.run_id))
     figs = [compute(run) for run in runs]
     labels = _labels(figs)
     minute_plots = {f.run_id: f"minutes_{_slug(label)}.png" for f, label in zip(figs, labels) if f.run_id in minutes}
-    markdown = render_markdown(runs, figs, labels, verdicts) + render_minutes(figs, labels, minutes, minute_plots)
+    markdown = render_markdown(runs, figs, labels, verdicts, shares) + render_minutes(figs, labels, minutes, minute_plots)
     table = render_csv(figs)
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -210,4 +229,5 @@ def write_report(inputs: Sequence[Path], out_dir: Path = DEFAULT_OUT, *, work_di
         runs=runs,
         verdicts=verdicts,
         minutes=minutes,
+        claims=shares,
     )
