@@ -55,7 +55,8 @@ def test_baseline_every_engine_acted(tmp_path, neo4j_driver, neo4j_settings, cle
 def test_live_graph_equals_offline_projection(tmp_path, neo4j_driver, neo4j_settings, cleanup, run_id) -> None:
     config = resolve_config("experiment-11", sim_seconds=20)
     out = tmp_path / "e11.mcap"
-    result = _record(config, 1, out, neo4j_driver, neo4j_settings, cleanup, run_id=run_id)
+    # seed 2: 7 cycles decided in the first 20 s (seed 1 explores until 76 s since experiment 11 babbles when it is time to)
+    result = _record(config, 2, out, neo4j_driver, neo4j_settings, cleanup, run_id=run_id)
     events, status = read_events(out)
     assert status.complete
     assert result.stats.outcomes["decide"] > 0, "plans were followed, so decision copies are in the graph"
