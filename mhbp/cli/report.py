@@ -51,12 +51,12 @@ def report(
             typer.echo(f"warning: {run.source}: {run.log_status}", err=True)
     typer.echo(f"report on {len(result.figures)} run(s) written to {result.out_dir}/")
     # deferred: the claims records, only when a report was written
-    from mhbp.report.claims import NOT_AVAILABLE, share_cell
+    from mhbp.report.claims import NOT_AVAILABLE
 
     for fig in result.figures:
         v = result.verdicts.get(fig.run_id)
         if v is not None:
-            seeds = f"  · seeds: {share_cell(result.claims.for_experiment(fig.experiment))}" if result.claims else ""
+            seeds = f"  · seeds: {result.claims.cell(fig.experiment)}" if result.claims else ""
             typer.echo(f"  {v.mark} {fig.experiment:14s} {v.evidence}{seeds}")
     if result.claims is None:
         typer.echo(f"  shares of seeds on which each claim holds: {NOT_AVAILABLE}")

@@ -71,6 +71,10 @@ class ClaimRow:
     def failing(self) -> tuple[SeedVerdict, ...]:
         return tuple(v for v in self.verdicts if not v.holds)
 
+    @property
+    def seeds(self) -> tuple[int, ...]:
+        return tuple(v.seed for v in self.verdicts)
+
     def below(self, min_share: float) -> bool:
         return self.share.share < min_share
 
@@ -91,6 +95,10 @@ class Claims:
 
     def for_experiment(self, experiment: str) -> list[ClaimRow]:
         return [r for r in self.rows if r.experiment == experiment]
+
+    def cell(self, experiment: str) -> str:
+        """The report's and README's cell for ``experiment`` (:func:`share_cell`)."""
+        return share_cell(self.for_experiment(experiment), self.seeds)
 
     def below(self) -> list[ClaimRow]:
         return [r for r in self.rows if r.below(self.min_share)]
@@ -186,9 +194,37 @@ def shipped_claims() -> Claims | None:
     return load_claims(SHIPPED_CLAIMS)
 
 
-def share_cell(rows: Sequence[ClaimRow]) -> str:
-    """The report's and README's cell: ``9/10 at 60 s`` (each length of an experiment, ``·``-joined)."""
-    return " · ".join(f"{r.share.held}/{r.share.n} at {r.sim_seconds:g} s" for r in rows) or "–"
+def share_cell(rows: Sequence[ClaimRow], seeds: Sequence[int] | None = None) -> str:
+    """The report's and README's cell: ``9/10 at 60 s`` (each length of an experiment, ``·``-joined),
+    naming a row's seeds when they are not all of ``seeds``: ``2/2 at 10800 s (seeds 1,5)``."""
+    def one(r: ClaimRow) -> str:
+        only = "" if seeds is None or r.seeds == tuple(seeds) else f" (seeds {seeds_text(r.seeds)})"
+        return f"{r.share.held}/{r.share.n} at {r.sim_seconds:g} s{only}"
+
+    return " · ".join(one(r) for r in rows) or "–"
+
+
+def merge(parts: Sequence[Claims], min_share: float | None = None) -> Claims:
+    """One :class:`Claims` of the rows of several (e.g. the shipped lengths on seeds 0-9 and the
+    thesis's length on the seeds a machine had time for); an experiment at a length given twice is
+    refused. ``seeds`` is every seed of any row; ``min_share`` the first part's unless given."""
+    if not parts:
+        raise ValueError("nothing to merge")
+    seen: set[tuple[str, float]] = set()
+    rows: list[ClaimRow] = []
+    for part in parts:
+        for row in part.rows:
+            key = (row.experiment, row.sim_seconds)
+            if key in seen:
+                raise LogError(f"{row.experiment} at {row.sim_seconds:g} s is in two of the claims files",
+                               hint="merge files of different experiments or lengths")
+            seen.add(key)
+            rows.append(row)
+    if len({tuple(sorted(p.versions.items())) for p in parts}) > 1:
+        raise LogError("the claims files were measured with other versions", hint="measure them again with one installation")
+    seeds = tuple(sorted({s for r in rows for s in r.seeds}))
+    return Claims(rows=tuple(rows), seeds=seeds, min_share=parts[0].min_share if min_share is None else min_share,
+                  tutor=parts[0].tutor, versions=dict(parts[0].versions))
 
 
 # ---------------------------------------------------------------------- claims.md
@@ -211,7 +247,8 @@ def to_markdown(claims: Claims) -> str:
         share = row.share
         mark = "✘" if row.below(claims.min_share) else "✔"
         check = CLAIMS[row.experiment].check if row.experiment in CLAIMS else ""
-        lines.append(f"| {row.experiment} | {row.length_text()} | {mark} {share.held}/{share.n} | {share.share:.2f} | "
+        only = "" if row.seeds == tuple(claims.seeds) else f" (seeds {seeds_text(row.seeds)})"
+        lines.append(f"| {row.experiment} | {row.length_text()} | {mark} {share.held}/{share.n}{only} | {share.share:.2f} | "
                      f"{share.low:.2f}–{share.high:.2f} | {check} |")
     failing = [r for r in claims.rows if r.failing]
     lines += ["", "## Failing seeds", ""]

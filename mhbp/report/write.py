@@ -26,7 +26,7 @@ from mhbp.report.figures import OUTCOMES, RunFigures, RunTables, compute, descri
 from mhbp.report.load import load_runs
 from mhbp.report.minute_curves import curves
 from mhbp.report.minute_curves import plot as plot_minutes
-from mhbp.report.claims import NOT_AVAILABLE, Claims, seeds_text, share_cell, shipped_claims
+from mhbp.report.claims import NOT_AVAILABLE, Claims, seeds_text, shipped_claims
 from mhbp.report.claims_stats import METHOD
 from mhbp.report.thesis_claims import CLAIMS, Verdict, verdict_of_log
 
@@ -116,7 +116,7 @@ def render_markdown(
     ]
     for label, f in zip(labels, figs):
         v = verdicts.get(f.run_id)
-        cells = [label, v.mark if v else "–", share_cell(claims.for_experiment(f.experiment)) if claims else "n/a", f.cycles, *(f.outcomes.get(o, 0) for o in OUTCOMES), f.similar_mean, f.similar_max,
+        cells = [label, v.mark if v else "–", claims.cell(f.experiment) if claims else "n/a", f.cycles, *(f.outcomes.get(o, 0) for o in OUTCOMES), f.similar_mean, f.similar_max,
                  f.best_max, f.best_mean, f.rewards_count, f.rewards_sum, f.pain_felt, f.pain_recorded]
         lines.append("| " + " | ".join(_cell(c) for c in cells) + " |")
     lines += ["", "## Thesis versus this run", ""]

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 import mhbp.report.claims as claims_module
-from mhbp.report.claims import NOT_AVAILABLE, Claims, ClaimRow, SeedVerdict, share_cell, shipped_claims
+from mhbp.report.claims import NOT_AVAILABLE, Claims, ClaimRow, SeedVerdict, shipped_claims
 from mhbp.report.write import write_report
 from tests.factories.report_runs import run_events, write_log
 from tests.harness import invoke
@@ -66,4 +66,4 @@ def test_the_cli_prints_the_shares_next_to_the_verdicts(logs, tmp_path: Path) ->
     shipped = shipped_claims()
     assert shipped is not None, "data/claims.json is shipped with the repository"
     line = next(ln for ln in result.out.splitlines() if "experiment-09" in ln and ("✔" in ln or "✘" in ln))
-    assert f"· seeds: {share_cell(shipped.for_experiment('experiment-09'))}" in line
+    assert f"· seeds: {shipped.cell('experiment-09')}" in line

@@ -141,3 +141,21 @@ def test_a_row_without_runs_is_refused() -> None:
     with pytest.raises(LogError, match="experiment-09 at 60 s has no runs"):
         from_json(json.loads(json.dumps(doc)), Path("claims.json"))
     assert math.isclose(share_of([True]).low, 0.025)
+
+
+def test_merging_claims_keeps_every_row_and_names_a_rows_own_seeds() -> None:
+    from mhbp.report.claims import merge
+
+    ten = Claims(rows=(_row("experiment-11", [True] * 10, 600.0),), seeds=tuple(range(10)), min_share=0.8,
+                 tutor="scripted", versions={"mhbp": "test"})
+    two = Claims(rows=(ClaimRow("experiment-11", "thesis", 10800.0, (
+        SeedVerdict(1, True, "e1", "r1", "a/r1.mcap"), SeedVerdict(5, False, "e5", "r5", "a/r5.mcap"))),),
+        seeds=(1, 5), min_share=0.8, tutor="scripted", versions={"mhbp": "test"})
+    both = merge([ten, two])
+    assert [r.sim_seconds for r in both.rows] == [600.0, 10800.0] and both.seeds == tuple(range(10))
+    assert both.cell("experiment-11") == "10/10 at 600 s · 1/2 at 10800 s (seeds 1,5)"
+    assert "| experiment-11 | 10800 s (thesis) | ✘ 1/2 (seeds 1,5) |" in outputs(both)["claims.md"].decode()
+    with pytest.raises(LogError, match="experiment-11 at 600 s is in two of the claims files"):
+        merge([ten, ten])
+    with pytest.raises(LogError, match="other versions"):
+        merge([ten, Claims(two.rows, two.seeds, 0.8, "scripted", {"mhbp": "other"})])
