@@ -76,7 +76,7 @@ AGENTS: dict[str, AgentPreset] = {
         _engine_agent("oracle", "scripted raise-the-arm (reads the body's sites): the ceiling"),
         _engine_agent("random-walk", "moves one random right-arm joint by ±0.4 rad every 0.5 s: chance level"),
         AgentPreset("random", "the thesis's babbling of the right arm only (no decision, no brainstorm)", {
-            "babbling": {"enabled": True, "interval_seconds": 1.0},
+            "babbling": {"enabled": True, "interval_seconds": 1.0, "own_timer": True},
             "brainstorm": {"enabled": False}, "decision": {"enabled": False},
         }),
         AgentPreset("thesis", "experiment 11's engines (babbling, brainstorm, Decision Engine) on the task", {}),

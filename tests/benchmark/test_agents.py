@@ -44,7 +44,7 @@ def test_the_thesis_agents() -> None:
     assert control.decision == exp11.decision.__class__(**{**exp11.decision.__dict__, "similarity_threshold": 0.0})
     assert benchmark_config("arm-over-head", "shuffled", 1).task.rewards == "shuffled"
     random = benchmark_config("arm-over-head", "random", 1)
-    assert random.babbling.enabled and random.babbling.interval_seconds > 0
+    assert random.babbling.enabled and random.babbling.interval_seconds > 0 and random.babbling.own_timer  # its own timer
     assert not random.brainstorm.enabled and not random.decision.enabled
 
 
