@@ -11,6 +11,7 @@ runs from, None for an installed wheel.
 from __future__ import annotations
 
 import os
+import stat
 from importlib.resources import files
 from pathlib import Path
 
@@ -62,3 +63,30 @@ def data_home() -> Path:
     """``$XDG_DATA_HOME/mhbp``, else ``~/.local/share/mhbp`` (the local server's home and data)."""
     base = os.environ.get("XDG_DATA_HOME") or str(Path.home() / ".local" / "share")
     return Path(base) / "mhbp"
+
+
+_SPECIAL = (
+    (stat.S_ISDIR, "a directory"),
+    (stat.S_ISFIFO, "a FIFO (named pipe)"),
+    (stat.S_ISSOCK, "a socket"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+)
+
+
+def special_kind(mode: int) -> str | None:
+    """What a file of ``mode`` (``st_mode``) is in words when it is not a regular file ("a directory",
+    "a FIFO (named pipe)", "a character device" …); None for a regular file."""
+    if stat.S_ISREG(mode):
+        return None
+    return next((name for test, name in _SPECIAL if test(mode)), "not a regular file")
+
+
+def file_kind(path: Path) -> str | None:
+    """What is at ``path`` in words, following symlinks: ``"a regular file"``, or :func:`special_kind`'s
+    words; None when nothing is there (or it cannot be looked at)."""
+    try:
+        mode = Path(path).stat().st_mode
+    except OSError:
+        return None
+    return special_kind(mode) or "a regular file"

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.harness import neo4j_env, run
+from tests.harness import DEAD_NEO4J_URI, neo4j_env, run
 
 pytestmark = pytest.mark.mujoco  # mhbp record in child processes
 
@@ -55,6 +55,7 @@ BEFORE_NEO4J = {
     "negative sim seconds": (["baseline", "--sim-seconds", "-1"], ["--sim-seconds -1.0"]),
     "nan sim seconds": (["baseline", "--sim-seconds", "nan"], ["--sim-seconds nan"]),
     "negative seed": (["baseline", "--seed", "-1"], ["--seed -1"]),
+    "seed too large for the header": (["baseline", "--seed", str(10**23)], [f"--seed {10**23} is too large", "2**63 - 1"]),
     "missing body": (["baseline", "--body", "nope.xml"], ["body 'nope.xml' not found"]),
     "body that is not MJCF": (["baseline", "--body", "broken.xml"], ["MJCF file broken.xml cannot be loaded", "XML"]),
     "body with no motor": (["baseline", "--body", "inert.xml"], ["inert.xml", "nothing the controller can drive"]),
@@ -80,7 +81,7 @@ def work(tmp_path: Path) -> Path:
 
 def _refused(work: Path, args: list[str], needles: list[str], env: dict | None = None) -> str:
     before = {p.name: p.read_bytes() for p in work.iterdir()}
-    extra = [] if "-o" in args else ["-o", "previous.mcap"]
+    extra = [] if "-o" in args else ["-o", "previous.mcap", "--force"]  # --force: replaced only by a run that ends well
     extra += [] if "--sim-seconds" in args else ["--sim-seconds", "1"]
     result = run("record", *args, *extra, "-q", cwd=work, env=env)
     line = result.one_error_line()
@@ -106,7 +107,8 @@ def test_refused_at_setup_leaves_no_partial(work: Path, case: str, neo4j_setting
 
 
 def test_neo4j_down_is_one_line_and_no_log(work: Path) -> None:
-    line = _refused(work, ["baseline"], ["no Neo4j answers at bolt://127.0.0.1:", "mhbp db start"])
+    """--graph live (the default) writes the graph, so it needs the server: one line naming it."""
+    line = _refused(work, ["baseline"], [f"no Neo4j answers at {DEAD_NEO4J_URI}", "mhbp db start"])
     assert "Connection refused" in line
 
 
