@@ -4,8 +4,16 @@ An agent is experiment 11's resolved config with a few overrides (:class:`AgentP
 agent shares the base: the right arm's six joints as ``out`` and ``in`` motors, ``function_0007``
 keeping and perceiving the position it set, no tutor (the task rewards), joint states at 1 Hz,
 and the task of the benchmark (``[task]``). Engine agents (``oracle``, ``random-walk``,
-``qtable``, ``mfec``, ``graph``) switch babbling, brainstorm and the Decision Engine off and run
-as the one extra engine, ticking every 0.5 s. ``random`` babbles only; ``thesis`` is experiment
+``qtable``, ``mfec``, ``graph`` and the tuned variants) switch babbling, brainstorm and the
+Decision Engine off and run as the one extra engine, ticking every 0.5 s.
+
+The level field: every agent perceives the six right-arm joints and whatever the task perceives,
+and acts through the same micro-actions; no preset picks joints or bins for a task. The
+hand-tuned learners of earlier benchmarks stay as separately named agents, reported apart:
+``qtable-tuned`` (only RArmShx binned 6 and RArmElx binned 4 in its state, the four shoulder and
+elbow joints as its actions) and ``mfec-tuned`` (the four shoulder and elbow joints), both chosen
+knowing which joints lift the hand (``tests/benchmark/test_level_field.py`` holds every other
+preset to the level field). ``random`` babbles only; ``thesis`` is experiment
 11's engines on the task; ``control`` the same with memory made useless (no similar state is ever
 found); ``shuffled`` the same as ``thesis`` with rewards not tied to the task.
 
@@ -23,6 +31,7 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
+from mhbp.config.engine_tables import SCALARS, settings_tables
 from mhbp.config.experiments import load_config
 from mhbp.config.model import RunConfig
 from mhbp.config.schema import check_section
@@ -32,8 +41,10 @@ from mhbp.tasks.poses import RIGHT_ARM
 BASE_EXPERIMENT = "experiment-11"
 """The experiment every agent's config starts from."""
 
-ENGINE_AGENTS = ("oracle", "random-walk", "qtable", "mfec", "graph")
-"""Agents that are one extra engine (``engines.extra = [name]``) with the thesis's engines off."""
+ENGINE_AGENTS = ("oracle", "random-walk", "qtable", "mfec", "graph", "qtable-tuned", "mfec-tuned")
+"""Agents that are one extra engine (``engines.extra = [engine]``) with the thesis's engines off."""
+TUNED_SUFFIX = "-tuned"
+"""Agents whose name ends so carry settings picked for the task (off the level field), reported apart."""
 
 
 @dataclass(frozen=True)
@@ -63,10 +74,14 @@ TASKS: dict[str, dict[str, dict[str, Any]]] = {
 """Each task's own overrides."""
 
 
-def _engine_agent(name: str, summary: str) -> AgentPreset:
+def _engine_agent(name: str, summary: str, engine: str | None = None,
+                  settings: dict[str, Any] | None = None) -> AgentPreset:
+    engines: dict[str, Any] = {"extra": [engine or name], "interval_seconds": 0.5}
+    if settings:
+        engines[engine or name] = settings
     return AgentPreset(name, summary, {
         "babbling": {"enabled": False}, "brainstorm": {"enabled": False}, "decision": {"enabled": False},
-        "engines": {"extra": [name], "interval_seconds": 0.5},
+        "engines": engines,
     })
 
 
@@ -86,9 +101,15 @@ AGENTS: dict[str, AgentPreset] = {
         AgentPreset("shuffled", "thesis with rewards at the same rate but not tied to the task", {
             "task": {"rewards": "shuffled"},
         }),
-        _engine_agent("qtable", "tabular Q-learning over binned right-arm joints"),
-        _engine_agent("mfec", "model-free episodic control (kNN over normalised right-arm joints)"),
-        _engine_agent("graph", "the improved mHBP engine: merged states, values backed up over the episode graph"),
+        _engine_agent("qtable", "tabular Q-learning over the six right-arm joints, 3 bins each"),
+        _engine_agent("mfec", "model-free episodic control (kNN over the six normalised right-arm joints)"),
+        _engine_agent("graph", "the improved mHBP engine: goals per perceived context from the episode graph, "
+                               "jumps to explore, approach and recover"),
+        _engine_agent("qtable-tuned", "qtable hand-tuned for arm-over-head: RArmShx (6 bins) and RArmElx (4) in its "
+                                      "state, the shoulder and elbow joints as actions", "qtable",
+                      {"joints": list(RIGHT_ARM[:4]), "bins": [1, 6, 1, 4]}),
+        _engine_agent("mfec-tuned", "mfec hand-tuned: the shoulder and elbow joints only", "mfec",
+                      {"joints": list(RIGHT_ARM[:4])}),
     )
 }
 """Every agent of the benchmark by name."""
@@ -120,8 +141,16 @@ def benchmark_config(task: str, agent: str, minutes: float) -> RunConfig:
     layers = _merge(COMMON, TASKS[task], preset.overrides,
                     {"run": {"sim_seconds": 60.0 * minutes + base.run.timestep}})
     config = base
+    where = f"agent '{agent}' on task '{task}'"
     for section, values in layers.items():
-        checked = check_section(f"agent '{agent}' on task '{task}'", section, values)
+        checked = check_section(where, section, values)
         current = getattr(config, section)
+        if section == "engines":  # the scalars, and the engines' own tables checked by their Config
+            scalars = {k: v for k, v in checked.items() if k in SCALARS}
+            tables = {**dict(current.tables), **{k: v for k, v in checked.items() if k not in SCALARS}}
+            extra = scalars.get("extra", current.extra)
+            engines = dataclasses.replace(current, **scalars, tables=settings_tables(where, {"extra": extra, **tables}))
+            config = dataclasses.replace(config, engines=engines)
+            continue
         config = dataclasses.replace(config, **{section: dataclasses.replace(current, **checked)})
     return dataclasses.replace(config, experiment=f"{task}-{agent}", description=preset.summary, thesis_result="")

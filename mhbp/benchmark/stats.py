@@ -19,8 +19,10 @@ Per run (one agent, one seed), from its complete episodes (:class:`Scored`, e.g.
 
 Per agent: the mean over seeds of each with a 95% percentile bootstrap interval (10,000
 resamples), each from its own generator keyed by (agent, measure) so adding an agent changes no
-other agent's interval; and against ``control``, the paired difference by seed (the agent's
-seed *s* minus control's seed *s*, over the seeds both ran) with its bootstrap interval.
+other agent's interval; and against every other agent (``vs``; ``vs_control`` is the one against
+``control``), the paired difference by seed of ``auc`` and ``final`` (the agent's seed *s* minus
+the other's seed *s*, over the seeds both ran) with its bootstrap interval (a generator per
+(agent, other, measure)) and on how many of those seeds the agent was higher.
 """
 
 from __future__ import annotations
@@ -138,6 +140,18 @@ def seed_result(agent: str, seed: int, scores: Iterable[Scored], *, minutes: int
     )
 
 
+@dataclass(frozen=True)
+class Paired:
+    """One agent minus another, paired by seed, over the seeds both ran."""
+
+    other: str
+    auc: Estimate
+    final: Estimate
+    auc_higher: int
+    """Seeds on which the agent's AUC was higher than the other's."""
+    final_higher: int
+
+
 @dataclass
 class AgentSummary:
     """An agent's figures over its seeds."""
@@ -154,8 +168,14 @@ class AgentSummary:
     curve: tuple[np.ndarray, np.ndarray, np.ndarray]
     """Mean, low and high of the per-minute curve over seeds (minutes where every seed is defined)."""
     per_seed: list[SeedResult] = field(default_factory=list)
-    vs_control: dict[str, Estimate] | None = None
-    """``auc`` and ``final``: the paired differences by seed against ``control``."""
+    vs: dict[str, Paired] = field(default_factory=dict)
+    """Other agent → the paired differences by seed against it (``control`` also against itself)."""
+
+    @property
+    def vs_control(self) -> dict[str, Estimate] | None:
+        """``auc`` and ``final``: the paired differences by seed against ``control`` (None if it did not run)."""
+        paired = self.vs.get(CONTROL)
+        return None if paired is None else {"auc": paired.auc, "final": paired.final}
 
     @property
     def episodes_to_80_median(self) -> float | None:
@@ -176,14 +196,27 @@ def _estimate(values: np.ndarray, agent: str, measure: str, seed: int, resamples
     return bootstrap_mean(values, stream(seed, "benchmark", agent, measure), resamples=resamples)
 
 
+def _diffs(agent: Sequence[SeedResult], other: Sequence[SeedResult], measure: str) -> np.ndarray:
+    theirs = {r.seed: getattr(r, measure) for r in other}
+    return np.array([float(getattr(r, measure)) - float(theirs[r.seed]) for r in agent if r.seed in theirs], dtype=float)
+
+
 def paired_difference(
     agent: Sequence[SeedResult], control: Sequence[SeedResult], measure: str, *, name: str,
-    seed: int = BOOTSTRAP_SEED, resamples: int = RESAMPLES,
+    other: str = CONTROL, seed: int = BOOTSTRAP_SEED, resamples: int = RESAMPLES,
 ) -> Estimate:
-    """Mean over the seeds both ran of ``agent[s] - control[s]`` for ``measure``, with its bootstrap interval."""
-    theirs = {r.seed: getattr(r, measure) for r in control}
-    diffs = np.array([float(getattr(r, measure)) - float(theirs[r.seed]) for r in agent if r.seed in theirs], dtype=float)
-    return bootstrap_mean(diffs, stream(seed, "benchmark", name, CONTROL, measure, "paired"), resamples=resamples)
+    """Mean over the seeds both ran of ``agent[s] - control[s]`` for ``measure`` (``control``: the
+    runs of agent ``other``), with its bootstrap interval."""
+    return bootstrap_mean(_diffs(agent, control, measure), stream(seed, "benchmark", name, other, measure, "paired"),
+                          resamples=resamples)
+
+
+def paired(agent: AgentSummary, other: AgentSummary, *, seed: int = BOOTSTRAP_SEED, resamples: int = RESAMPLES) -> Paired:
+    """``agent`` minus ``other`` by seed: AUC and final with their intervals, and the seeds ``agent`` was higher on."""
+    est = {m: paired_difference(agent.per_seed, other.per_seed, m, name=agent.name, other=other.name, seed=seed,
+                                resamples=resamples) for m in ("auc", "final")}
+    higher = {m: int(np.sum(_diffs(agent.per_seed, other.per_seed, m) > 1e-12)) for m in ("auc", "final")}
+    return Paired(other=other.name, auc=est["auc"], final=est["final"], auc_higher=higher["auc"], final_higher=higher["final"])
 
 
 def summarise(
@@ -217,12 +250,9 @@ def summarise(
             episodes_to_80=[r.episodes_to_80 for r in runs],
             curve=(mean, low, high), per_seed=runs,
         )
-    if control in out:
-        for name, summary in out.items():
-            summary.vs_control = {
-                measure: paired_difference(summary.per_seed, out[control].per_seed, measure, name=name, seed=seed, resamples=resamples)
-                for measure in ("auc", "final")
-            }
+    for name, summary in out.items():  # control against itself too (0: the column a table shows for it)
+        summary.vs = {other: paired(summary, out[other], seed=seed, resamples=resamples)
+                      for other in out if other != name or other == control}
     return out
 
 
@@ -257,6 +287,10 @@ def to_json(summary: AgentSummary) -> dict[str, Any]:
         auc, final = summary.vs_control["auc"], summary.vs_control["final"]
         doc["vs_control"] = {"seeds": auc.n, "auc_diff": _num(auc.mean), "auc_diff_ci": _ci(auc),
                              "final_diff": _num(final.mean), "final_diff_ci": _ci(final)}
+    doc["vs"] = {other: {"seeds": p.auc.n, "auc_diff": _num(p.auc.mean), "auc_diff_ci": _ci(p.auc),
+                         "auc_higher_seeds": p.auc_higher, "final_diff": _num(p.final.mean), "final_diff_ci": _ci(p.final),
+                         "final_higher_seeds": p.final_higher}
+                 for other, p in summary.vs.items() if other != summary.name}
     return doc
 
 

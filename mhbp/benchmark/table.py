@@ -41,6 +41,39 @@ def row(summary: stats.AgentSummary) -> list[str]:
     ]
 
 
+def _cell(p: stats.Paired | None, measure: str) -> str:
+    if p is None:
+        return "·"
+    e = getattr(p, measure)
+    if e.mean is None:
+        return "–"
+    higher = p.auc_higher if measure == "auc" else p.final_higher
+    text = f"{e.mean:+.3f} [{e.low:+.3f}, {e.high:+.3f}] {higher}/{e.n}"
+    return f"**{text}**" if e.low > 1e-12 or e.high < -1e-12 else text
+
+
+def paired_tables(summaries: Mapping[str, stats.AgentSummary]) -> list[str]:
+    """The paired differences of every agent against every other, AUC then final, as markdown lines."""
+    names = list(summaries)
+    lines = [
+        "## Paired differences by seed",
+        "",
+        "Each cell: the row's agent minus the column's, the mean over the seeds both ran with its 95% bootstrap"
+        " interval, and on how many of those seeds the row was higher; **bold** when the interval leaves out 0"
+        " (`summary.json`: `agents.<row>.vs.<column>`).",
+        "",
+    ]
+    for measure, title in (("auc", "AUC"), ("final", "final")):
+        lines += [f"### {title}", "", "| row − column | " + " | ".join(names) + " |",
+                  "|" + "|".join("---" for _ in range(len(names) + 1)) + "|"]
+        for row_name in names:
+            vs = summaries[row_name].vs
+            cells = [_cell(vs.get(col) if col != row_name else None, measure) for col in names]
+            lines.append(f"| {row_name} | " + " | ".join(cells) + " |")
+        lines.append("")
+    return lines
+
+
 def summary_markdown(plan: Any, summaries: Mapping[str, stats.AgentSummary]) -> str:
     """The whole ``summary.md`` (``plan``: a :class:`~mhbp.benchmark.plan.BenchmarkPlan`)."""
     seeds = ", ".join(map(str, plan.seeds))
@@ -76,5 +109,6 @@ def summary_markdown(plan: Any, summaries: Mapping[str, stats.AgentSummary]) -> 
         f"- **AUC − control**: the agent's AUC minus `{stats.CONTROL}`'s, paired by seed (same seed, same poses),"
         f" when `{stats.CONTROL}` ran.",
         "",
+        *(paired_tables(summaries) if len(summaries) > 1 else []),
     ]
     return "\n".join(lines)

@@ -109,6 +109,7 @@ class Controller:
         for j in body.joints:
             self._set_target(j.name, j.default)
         mujoco.mj_forward(model, data)
+        self._key = key
 
     # ------------------------------------------------------------------ reading the body
 
@@ -219,6 +220,27 @@ class Controller:
             self._set_target(name, float(value))
             self._memory[name] = float(value)
         mujoco.mj_forward(self.body.model, data)
+
+    def reset_body(self, positions: dict[str, float]) -> None:
+        """An episode's start (``mhbp.tasks``): the whole body as it was built — every joint, the free
+        root included, at its start position with zero velocity, every motor's target and remembered
+        position at its default — then ``positions`` as :meth:`set_pose` puts them; no time passes."""
+        for name, value in positions.items():
+            self._motor(name, "reset_body()")
+            lo, hi = self.ranges[name]
+            if not (math.isfinite(value) and lo <= value <= hi):
+                raise BodyError(f"reset_body(): {name} = {value!r} is outside the motor's range [{lo}, {hi}]")
+        model, data = self.body.model, self.body.data
+        time = data.time
+        if self._key >= 0:
+            mujoco.mj_resetDataKeyframe(model, data, self._key)
+        else:
+            mujoco.mj_resetData(model, data)
+        data.time = time
+        for name, value in self.defaults.items():
+            self._set_target(name, value)
+            self._memory[name] = value
+        self.set_pose(positions)
 
     def advance(self, seconds: float) -> None:
         """Step the simulation for ``seconds`` (rounded to whole steps) with no action."""

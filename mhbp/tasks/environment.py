@@ -1,8 +1,9 @@
 """The episodic task environment (``[task]``): resets the right arm, checks the task, rewards.
 
 The agent loop runs it on its ``task`` timer, first in the firing order. Episode ``k`` starts at
-``k * episode_seconds`` (the first at t = 0): the right arm's six joints are set to one of the
-8 low poses (:mod:`mhbp.tasks.poses`; position, zero velocity, the motor targets and the
+``k * episode_seconds`` (the first at t = 0): the whole body is put back as it started (the free
+root too, so a body that fell over stands again; ``Controller.reset_body``) and the right arm's
+six joints are set to one of the 8 low poses (:mod:`mhbp.tasks.poses`; position, zero velocity, the motor targets and the
 controller's remembered positions), in a seeded order (a permutation per block of 8 episodes from
 ``named_stream(seed, "task")``), and an ``EpisodeStarted`` is logged. ``reach`` also picks one of
 4 targets (a permutation per block of 4 from ``named_stream(seed, "task.targets")``) and gives it
@@ -134,7 +135,7 @@ class TaskEnvironment:
         self._next_check = 1
         pose = self._poses.next()
         positions = pose_positions(pose)
-        self.controller.set_pose(positions)
+        self.controller.reset_body(positions)
         self.target = REACH_TARGETS[self._targets.next()] if self.kind == "reach" else ()
         events: list[Event] = [EpisodeStarted(t_ns=now, episode=self.episode, task=self.kind, pose=pose,
                                               positions=positions, target=self.target)]

@@ -12,7 +12,8 @@ from mhbp.registry import ENGINES
 from mhbp.errors import ConfigError
 from mhbp.tasks.poses import RIGHT_ARM
 
-SPEC = ("oracle", "random-walk", "random", "thesis", "control", "shuffled", "qtable", "mfec", "graph")
+SPEC = ("oracle", "random-walk", "random", "thesis", "control", "shuffled", "qtable", "mfec", "graph", "qtable-tuned",
+        "mfec-tuned")
 
 
 def test_every_agent_of_the_spec_has_a_preset_on_the_common_base() -> None:
@@ -30,7 +31,7 @@ def test_every_agent_of_the_spec_has_a_preset_on_the_common_base() -> None:
 @pytest.mark.parametrize("name", ENGINE_AGENTS)
 def test_engine_agents_run_alone_every_half_second(name: str) -> None:
     config = benchmark_config("reach", name, 1)
-    assert config.engines.extra == (name,) and config.engines.interval_seconds == 0.5
+    assert config.engines.extra == (name.removesuffix("-tuned"),) and config.engines.interval_seconds == 0.5
     assert not (config.babbling.enabled or config.brainstorm.enabled or config.decision.enabled)
 
 

@@ -9,6 +9,7 @@ import pytest
 
 from mhbp.benchmark import stats
 from mhbp.benchmark.stats import seed_result, summarise
+from mhbp.benchmark.table import summary_markdown
 from mhbp.tasks.measure import EpisodeScore
 
 EPISODE_NS = 20_000_000_000
@@ -155,6 +156,41 @@ def test_summary_json_has_the_documented_keys() -> None:
     assert len(entry["vs_control"]["auc_diff_ci"]) == 2
     assert doc["task"] == "arm-over-head" and doc["definitions"]["final_episodes"] == 15
     assert len(entry["curve"]["mean"]) == 10
+
+
+def test_every_agent_is_paired_with_every_other() -> None:
+    """``vs`` holds each other agent: a − b is −(b − a) seed by seed, the higher-seed counts add up to the
+    seeds where the two differ, and a consistent gain over a non-control agent has an interval above 0."""
+    low = noisy_runs("low", range(8), 0.3, 0.2)
+    high = []
+    for r in low:
+        curve = np.clip(r.curve + 0.3, 0, 1)
+        high.append(stats.SeedResult(**{**r.__dict__, "agent": "high", "curve": curve, "auc": float(curve.mean()),
+                                        "final": min(1.0, r.final + 0.3)}))
+    mid = noisy_runs("mid", range(5), 0.5, 0.2)  # fewer seeds: pairs over the 5 both ran
+    out = summarise([*low, *high, *mid])
+    assert set(out["high"].vs) == {"low", "mid"} and set(out["low"].vs) == {"high", "mid"}
+    up, down = out["high"].vs["low"], out["low"].vs["high"]
+    assert up.auc.mean == pytest.approx(-down.auc.mean) and up.auc.low > 0 and down.auc.high < 0
+    assert (up.auc_higher, down.auc_higher) == (8, 0) and up.auc.n == 8
+    assert out["mid"].vs["low"].auc.n == 5
+    assert out["high"].vs_control is None  # no control ran
+    doc = stats.summary_json(out, task="reach")
+    entry = doc["agents"]["high"]["vs"]["low"]
+    assert entry["auc_higher_seeds"] == 8 and entry["seeds"] == 8 and entry["auc_diff_ci"][0] > 0
+    assert "high" not in doc["agents"]["high"]["vs"] and "vs_control" not in doc["agents"]["high"]
+
+
+def test_summary_markdown_shows_the_paired_differences() -> None:
+    out = summarise([*noisy_runs("control", range(4), 0.2, 0.05), *noisy_runs("graph", range(4), 0.9, 0.05)])
+
+    class Plan:  # the fields summary_markdown reads
+        task, tier, tier_overridden, seeds, minutes, agents = "reach", "smoke", True, (0, 1, 2, 3), 10.0, ("control", "graph")
+
+    text = summary_markdown(Plan(), out)
+    assert "## Paired differences by seed" in text and "### AUC" in text and "### final" in text
+    row = next(line for line in text.splitlines() if line.startswith("| graph | ") and "**" in line)
+    assert "4/4" in row  # graph above control on every seed, in bold
 
 
 def test_a_seed_twice_is_refused() -> None:

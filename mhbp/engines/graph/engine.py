@@ -1,49 +1,89 @@
-"""The ``graph`` engine: a Decision Engine that learns from the episode graph.
+"""The ``graph`` engine: a Decision Engine that learns from the episode graph where the rewards
+are, for each goal the world names, and goes there.
 
 Each tick (``engines.interval_seconds``) that its previous macro-action has had time to run, it
 
-1. reads what the episode memory learnt since its previous tick, through the memory contract
-   (``EpisodeMemory.chain_after``: the chain's States and Rewards since a point, and
-   ``current_perceptions``), so ``--memory inproc`` and ``--memory neo4j`` give the same log;
-2. turns every State of the chain into a merged state (:mod:`.states`) and every pair of States
-   into a transition of the macro-action that ran between them, with the Rewards that arrived
-   during it (credit to the macro-action that caused the change), per reward category
-   (:mod:`.model`), and backs the values up over the graph by prioritised sweeping;
-3. logs a ``StateCreated`` of the newest readings of its channels, and picks a macro-action:
-   ε-greedy (ε decays to a floor, exploring with relative right-arm moves) over ``stay`` (look
-   at the two stalest channels), ``move:<motor>:±`` (function_0007 by ±step) and ``approach``
-   (thesis fig. 39's approximation actions: move the joints farthest from the best-rewarded
-   merged state towards its centre); ``look`` (perceive every channel) follows a surprise,
-   a reading the last macro-action cannot explain (the world moved the arm).
+1. takes the readings logged since its previous tick (:mod:`.feed`, through the memory contract,
+   so ``--memory inproc`` and ``--memory neo4j`` give the same log): its motors' readings, and
+   the readings of its context channels (what the world tells it and it does not move: the reach
+   task's target). A motor reading its last macro-action cannot explain, or any fresh context
+   reading, means the world moved the arm (an episode's reset): every motor reading is then
+   stale until perceived again;
+2. reads the chain's new States and Rewards (:mod:`.feed`) and learns from each transition
+   between two of its own States that the world did not interrupt: the merged-state transition
+   model with the rewards per category (:mod:`.model`, :mod:`.states`), and the goal points — the
+   exact motor readings it arrived at, with the weighted rewards that arrival earned, per
+   context (:mod:`.goals`);
+3. logs a ``StateCreated`` of its fresh readings and picks one macro-action:
 
-It perceives only through ``PerceptionRecorded`` readings and ``FeedbackGiven`` Rewards (never
-the body), and draws randomness only from ``ctx.rng``.
+   - motors stale: *recover* — the fresh motors that are off the context's goal point move back
+     first, then the stale motors are perceived, the ones whose reading after a reset is usually
+     farthest from the goal first (:mod:`.attention`); without a goal, *look* at every stale motor;
+   - the context has no goal yet: *jump* — move ``jump_joints`` motors to uniform positions up to
+     ``jump_reach`` from where they are, or, through the perceived goal, around the goal of the
+     nearest other context (:mod:`.explore`), so every check sees the arm somewhere new;
+   - otherwise ε-greedy: with probability ε (decaying to a floor, never 0) a relative move of one
+     motor by ±``step``, the one least tried from this merged state (curiosity); else *approach*
+     the goal point (thesis fig. 39's approximation actions: every motor off the point moves
+     onto it, the farthest first), or, at the goal point, *stay* (perceive the motor of highest
+     priority and the stalest other, which is how a reset is noticed half a second after it).
+
+It perceives only through ``PerceptionRecorded`` readings and ``FeedbackGiven`` Rewards; from the
+body it reads only its motors' declared ranges (as ``qtable`` and ``mfec`` do); it draws
+randomness only from ``ctx.rng``.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
+
+import numpy as np
 
 from mhbp.actions.macro import direction_of
 from mhbp.engines.base import EngineContext
+from mhbp.engines.graph.attention import Priorities
 from mhbp.engines.graph.config import GraphConfig
+from mhbp.engines.graph.explore import jump
+from mhbp.engines.graph.feed import MemoryFeed, Reading
+from mhbp.engines.graph.goals import NO_CONTEXT, Contexts, GoalPoints
 from mhbp.engines.graph.model import TransitionModel
 from mhbp.engines.graph.states import StateClusters
 from mhbp.errors import ConfigError
 from recorders.events import Event, MacroActionCreated, MicroCall, StateCreated
 
-CHAIN_PAGE = 1000
-"""Chain rows read per memory call."""
-
-STAY, APPROACH, LOOK = "stay", "approach", "look"
-
-APPROACH_TOLERANCE = 0.1
-"""An approximation action moves a joint farther than this many channel scales from the goal
-state's centre (within the goal state too: its centre is where the reward was, its edge may not be)."""
+STAY, APPROACH, JUMP, LOOK, RECOVER = "stay", "approach", "jump", "look", "recover"
 
 
 def move_key(motor: str, sign: int) -> str:
     return f"move:{motor}:{'+' if sign > 0 else '-'}"
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """One of its macro-actions: when it started, from where, and its moves by call."""
+
+    start_ns: int
+    context: int
+    start: np.ndarray | None
+    """Its motors' readings when it started (None while a motor reading was stale)."""
+    since_ns: int
+    """The time of the oldest of those readings."""
+    moves: tuple[tuple[int, int, float], ...]
+    """(call index, motor index, delta) of each move."""
+
+
+@dataclass(frozen=True)
+class _Made:
+    """What the engine knew when it made one of its States."""
+
+    context: int
+    cluster: int | None
+    """Its merged state (None while a motor reading was stale)."""
+    vector: np.ndarray | None
+    """Its motors' readings (None while a motor reading was stale)."""
+    interrupted: bool
+    """The world moved the arm during the transition into it."""
 
 
 class GraphEngine:
@@ -56,217 +96,279 @@ class GraphEngine:
         if ctx.memory is None:
             raise ConfigError("the graph engine needs an episode memory (EngineContext.memory)")
         self.ctx = ctx
-        self.memory = ctx.memory
         self.s: GraphConfig = ctx.settings if ctx.settings is not None else GraphConfig()
         self.motors = _motors(ctx, self.s)
-        self.channels = (*self.motors, *(c for c in self.s.extra_channels if c not in self.motors))
+        self._motor_set = frozenset(self.motors)
+        self._body_motors = frozenset(ctx.body.motors)
+        self.ranges = {m: (float(ctx.body.ranges[m][0]), float(ctx.body.ranges[m][1])) for m in self.motors}
+        self.feed = MemoryFeed(ctx.memory, ctx.config.decision.state_perceptions)
         self.moves = tuple(move_key(m, sign) for m in self.motors for sign in (1, -1))
-        self.clusters = StateClusters(self.channels, self.s.radius, self.s.scale_floor)
-        weights = {"pain": self.s.pain_weight, "painless": self.s.painless_weight, "intrinsic": self.s.intrinsic_weight}
-        self.model = TransitionModel((STAY, APPROACH, *self.moves), gamma=self.s.gamma, weights=weights,
-                                     default_weight=self.s.other_weight)
+        self.clusters = StateClusters(self.motors, self.s.radius, self.s.scale_floor)
+        self.contexts = Contexts(self.s.context_tolerance)
+        self.goals = GoalPoints(self.s.goal_pseudo_count, self.s.goal_patience)
+        self.priorities = Priorities(self.motors)
+        self._weights = {"pain": self.s.pain_weight, "painless": self.s.painless_weight,
+                         "intrinsic": self.s.intrinsic_weight}
+        self.models: dict[int, TransitionModel] = {}
         self.micro_ns = round(ctx.config.run.micro_action_seconds * 1e9)
         self.epsilon = self.s.epsilon_start
         self.decisions = 0
-        # what it has perceived
+        self.counts: dict[str, int] = {}
+        """Macro-actions made, by kind (for people and tests)."""
+        # what it perceives
         self.belief: dict[str, float] = {}
+        self.fresh: set[str] = set()
+        """Motors perceived since the world last moved the arm."""
         self._reading: dict[str, tuple[int, int]] = {}
         """Channel → (t_ns, id) of the reading the belief holds."""
-        self._seen: tuple[int, int] = (-1, -1)
-        self._expect: dict[str, tuple[float, float]] | None = {}
-        """Channel → the range its next reading should lie in after the last macro-action (None after a look)."""
-        self._look_next = True
-        # what it has done, and how far it has read the chain
+        self.context_values: dict[str, float] = {}
+        self.context = NO_CONTEXT
+        self._expect: dict[str, tuple[float, float]] = {}
+        """Fresh motor → the range its next reading should lie in after the last macro-action."""
+        self._read_in_macro: set[str] = set()
+        # what it has done, and what it learns from
         self._busy_until = -1
         self._last_action: int | None = None
         self._keys: dict[int, str] = {}
         """Its macro-action ids → action key."""
-        self._state_cluster: dict[int, int] = {}
-        self._chain_at: tuple[int, int] = (-1, -1)
-        self._prev: tuple[int, int] | None = None
-        """(State id, cluster) that the pending rewards follow."""
+        self._made: dict[int, _Made] = {}
+        self._prev: _Made | None = None
         self._pending: list[tuple[str, float]] = []
+        self._plans: list[_Plan] = []
+        """Its macro-actions not yet older than every reward still to be read, oldest first."""
+        self._moves_of_world: list[tuple[int, int]] = []
+        """(earliest, latest) time of each time the world moved the arm (a reset) that it noticed."""
+        self._confirmed_ns = -1
+        """The time of the latest motor reading that matched its expectation."""
 
     # ------------------------------------------------------------------ the tick
 
     def tick(self, now_ns: int) -> list[Event]:
         if now_ns < self._busy_until:
             return []
-        self._perceive()
+        interrupted = self._perceive()
         self._learn()
-        self.model.sweep(self.s.sweep_budget)
+        model = self._model(self.context)
+        model.sweep(self.s.sweep_budget)
+        full = len(self.fresh) == len(self.motors)
+        vector = np.array([self.belief[m] for m in self.motors]) if full else None
+        cluster = self.clusters.assign(self.belief) if full else None
         state_id = self.ctx.ids.next()
+        shown = {m: self.belief[m] for m in self.motors if m in self.fresh} | self.context_values
         state = StateCreated(
-            t_ns=now_ns, state_id=state_id, perception_ids=self._support(), values=dict(sorted(self.belief.items())),
+            t_ns=now_ns, state_id=state_id, perception_ids=self._support(shown), values=dict(sorted(shown.items())),
             action_ids=(self._last_action,) if self._last_action is not None else (),
         )
-        cluster = self.clusters.assign(self.belief)
-        self._state_cluster[state_id] = cluster
-        key = self._choose(cluster)
-        calls = self._calls(key)
+        self._made[state_id] = _Made(self.context, cluster, vector, interrupted)
+        key, calls = self._choose(cluster)
+        since = min((self._reading[m][0] for m in self.motors if m in self._reading), default=now_ns)
+        self._plans.append(_Plan(now_ns, self.context, vector, since, tuple(
+            (i, self.motors.index(c.params["motor"]), float(c.params["delta"]))
+            for i, c in enumerate(calls) if c.function == "function_0007")))
         action_id = self.ctx.ids.next()
         self._keys[action_id] = key
         self._last_action = action_id
         self._busy_until = now_ns + len(calls) * self.micro_ns
         self.decisions += 1
-        self.epsilon = max(self.s.epsilon_floor, self.epsilon * self.s.epsilon_decay)
+        self.counts[key if not key.startswith("move:") else "move"] = self.counts.get(key if not key.startswith("move:") else "move", 0) + 1
         action = MacroActionCreated(t_ns=now_ns, action_id=action_id, engine=self.name, calls=calls,
                                     direction=direction_of(calls))
         return [state, action]
 
-    # ------------------------------------------------------------------ reading the memory
+    # ------------------------------------------------------------------ perceiving
 
-    def _perceive(self) -> None:
-        """Take the readings of its channels since its previous tick; a reading its last
-        macro-action cannot explain makes the next one a look."""
-        window = self.ctx.config.decision.state_perceptions
-        fresh = [r for r in self.memory.current_perceptions(window) if (int(r["t_ns"]), int(r["id"])) > self._seen]
-        for row in reversed(fresh):  # oldest first
-            key = (int(row["t_ns"]), int(row["id"]))
-            self._seen = max(self._seen, key)
-            name = str(row["name"])
-            if name not in self.clusters.channels:
-                continue
-            value = float(row["value"])
-            if self._expect is not None:  # None: it looked, any reading is news, none a surprise
-                lo, hi = self._expect.get(name, (self.belief.get(name, value), self.belief.get(name, value)))
-                if value < lo - self.s.surprise or value > hi + self.s.surprise:
-                    self._look_next = True
-            self.belief[name] = value
-            self._reading[name] = key
-        if any(m not in self.belief for m in self.motors):
-            self._look_next = True
+    def _is_context(self, name: str) -> bool:
+        if self.s.context_channels:
+            return name in self.s.context_channels
+        return name not in self._body_motors
+
+    def _perceive(self) -> bool:
+        """Take the readings since the previous tick; True when the world moved the arm meanwhile."""
+        interrupted = False
+        goal = self.goals.goal(self.context)
+        for r in self.feed.readings():
+            if r.name in self._motor_set:
+                if self._surprising(r):
+                    interrupted = True
+                    self._moves_of_world.append((self._confirmed_ns + 1, r.t_ns))
+                    self._stale()
+                elif r.name in self._expect:
+                    self._confirmed_ns = r.t_ns
+                if r.name not in self.fresh and r.name in self._read_in_macro and goal is not None:
+                    self.priorities.observe(r.name, r.value - goal[self.motors.index(r.name)])
+                self.belief[r.name] = r.value
+                self.fresh.add(r.name)
+                self._reading[r.name] = (r.t_ns, r.id)
+            elif self._is_context(r.name):
+                interrupted = True
+                self._moves_of_world.append((r.t_ns, r.t_ns))
+                self._stale()
+                self.context_values[r.name] = r.value
+                self._reading[r.name] = (r.t_ns, r.id)
+                self.context = self.contexts.id_of([self.context_values[n] for n in sorted(self.context_values)])
+                goal = self.goals.goal(self.context)
+        self._expect = {}
+        return interrupted
+
+    def _surprising(self, r: Reading) -> bool:
+        expected = self._expect.get(r.name)
+        if expected is None or r.name not in self.fresh:
+            return False
+        lo, hi = expected
+        return r.value < lo - self.s.surprise or r.value > hi + self.s.surprise
+
+    def _stale(self) -> None:
+        self.fresh.clear()
         self._expect = {}
 
-    def _learn(self) -> None:
-        """Every State and Reward of the chain since the last read becomes part of the model."""
-        while True:
-            rows = self.memory.chain_after(self._chain_at[0], self._chain_at[1], CHAIN_PAGE)
-            for row in rows:
-                self._chain_at = (int(row["t_ns"]), int(row["id"]))
-                if row["kind"] == "Reward":
-                    self._pending.append((str(row["source"]), float(row["value"])))
-                    continue
-                sid = int(row["id"])
-                cluster = self._state_cluster.get(sid)
-                if cluster is None:  # a State this engine did not make: not one of its transitions
-                    self._prev, self._pending = None, []
-                    continue
-                actions = [self._keys[a] for a in row["action_ids"] if a in self._keys]
-                if self._prev is not None and len(actions) == 1:
-                    self.model.observe(self._prev[1], actions[0], cluster, self._pending)
-                self._prev, self._pending = (sid, cluster), []
-            if len(rows) < CHAIN_PAGE:
-                return
+    def _support(self, shown: dict[str, float]) -> tuple[int, ...]:
+        """The readings a State is made of, newest first."""
+        return tuple(i for _, i in sorted((self._reading[n] for n in shown if n in self._reading), reverse=True))
 
-    def _support(self) -> tuple[int, ...]:
-        """The readings the State is made of, newest first."""
-        return tuple(i for _, i in sorted(self._reading.values(), reverse=True))
+    # ------------------------------------------------------------------ learning
+
+    def _model(self, context: int) -> TransitionModel:
+        model = self.models.get(context)
+        if model is None:
+            model = self.models[context] = TransitionModel((STAY, APPROACH, JUMP, *self.moves), gamma=self.s.gamma,
+                                                           weights=self._weights, default_weight=self.s.other_weight)
+        return model
+
+    def _learn(self) -> None:
+        """Every State and Reward of the chain since the last read becomes part of what it knows."""
+        for node in self.feed.chain():
+            if node.kind == "Reward":
+                self._pending.append((node.source, node.value))
+                self._credit(node.t_ns, self._model(self.context).weight(node.source) * node.value)
+                continue
+            made = self._made.get(node.id)
+            if made is None:  # a State this engine did not make: not one of its transitions
+                self._prev, self._pending = None, []
+                continue
+            keys = [self._keys[a] for a in node.action_ids if a in self._keys]
+            prev = self._prev
+            if prev is not None and len(keys) == 1 and not made.interrupted and prev.context == made.context:
+                if prev.cluster is not None and made.cluster is not None:
+                    self._model(made.context).observe(prev.cluster, keys[0], made.cluster, self._pending)
+            if made.vector is not None and not made.interrupted:
+                self.goals.arrive(made.context, made.vector)
+            self._prev, self._pending = made, []
+
+    def _credit(self, t_ns: int, value: float) -> None:
+        """Credit a weighted reward that came at ``t_ns`` to where the arm was then: the start of the
+        macro-action running then plus its moves made before ``t_ns`` (a check at an instant comes
+        before the micro-action that starts at it)."""
+        plans = self._plans
+        while len(plans) > 1 and plans[1].start_ns < t_ns:
+            plans.pop(0)
+        if not plans or plans[0].start_ns >= t_ns:
+            return
+        plan = plans[0]
+        if plan.start is None or any(lo <= t_ns and hi > plan.since_ns for lo, hi in self._moves_of_world[-2:]):
+            return  # where it was is unknown, or the world may have moved the arm since
+        at = plan.start.copy()
+        for call, motor, delta in plan.moves:
+            if plan.start_ns + call * self.micro_ns < t_ns:
+                low, high = self.ranges[self.motors[motor]]
+                at[motor] = min(max(at[motor] + delta, low), high)
+        self.goals.reward(plan.context, at, value)
 
     # ------------------------------------------------------------------ choosing
 
-    def _choose(self, cluster: int) -> str:
-        if self._look_next:
-            self._look_next = False
-            return LOOK
+    def _choose(self, cluster: int | None) -> tuple[str, tuple[MicroCall, ...]]:
+        self._read_in_macro = set()
+        goal = self.goals.goal(self.context)
+        stale = [m for m in self.motors if m not in self.fresh]
+        if stale:
+            if goal is None:
+                return LOOK, tuple(self._read(m) for m in self.priorities.order(stale))
+            calls = [self._move(m, d) for m, d in self._toward(goal, [m for m in self.motors if m in self.fresh])]
+            calls += [self._read(m) for m in self.priorities.order(stale)]
+            return RECOVER, tuple(calls[: self.s.recover_calls])
+        if goal is None:
+            moves = jump(self.belief, self.motors, self.ranges, self.s.jump_joints, self.s.jump_reach, self.ctx.rng,
+                         around=self._nearest_goal(), near=self.s.jump_near, spread=self.s.jump_spread)
+            return JUMP, self._fill([self._move(m, d) for m, d in moves], 2 * ((len(moves) + 2) // 2))
         rng = self.ctx.rng
-        if rng.random() < self.epsilon:
-            return self.moves[int(rng.integers(len(self.moves)))]
-        allowed = [STAY, *self.moves]
-        if self._goal() is not None:
-            allowed.append(APPROACH)
-        values = [self._estimate(cluster, a) for a in allowed]
-        best = max(values)
-        tied = [a for a, v in zip(allowed, values) if v >= best - 1e-9]
-        return tied[int(rng.integers(len(tied)))] if len(tied) > 1 else tied[0]
+        explore = rng.random() < self.epsilon
+        self.epsilon = max(self.s.epsilon_floor, self.epsilon * self.s.epsilon_decay)
+        if explore:
+            key = self._curious(cluster, rng)
+            _, motor, sign = key.split(":")
+            return key, self._fill([self._move(motor, self.s.step if sign == "+" else -self.s.step)], 2)
+        moves = self._toward(goal, self.motors)
+        if not moves:
+            first = self.priorities.order()[0]
+            return STAY, (self._read(first), self._read(self._stalest(exclude=(first,))))
+        return APPROACH, self._fill([self._move(m, d) for m, d in moves], 2)
 
-    def _estimate(self, cluster: int, key: str) -> float:
-        """Q of ``key`` here: what it did here (``visits`` times), shrunk towards what it should
-        do (the merged state its moves lead to in perception space: arrival reward + γ·V) by
-        ``prediction_weight``; never tried here, the prediction alone, which carries what was
-        learnt in one state to states never seen."""
-        predicted = dict(self.belief)
-        for motor, delta in self._deltas(key):
-            predicted[motor] = predicted[motor] + delta
-        n = self.model.visits(cluster, key)
-        after = self.clusters.nearest(predicted) if key != STAY else cluster
-        if after is None:  # it leads somewhere never seen: only what it did here counts
-            return self.model.q(cluster, key) if n else self.model.untried
-        guess = self.model.arrival(after) + self.model.gamma * self.model.value(after)
-        k = self.s.prediction_weight
-        return (n * self.model.q(cluster, key) + k * guess) / (n + k) if n + k > 0 else guess
+    def _nearest_goal(self) -> np.ndarray | None:
+        """The goal of the other context whose readings are nearest the current ones (None if none has one)."""
+        here = self.contexts.vector(self.context)
+        best, best_distance = None, float("inf")
+        for other in self.goals.contexts_with_goals():
+            there = self.contexts.vector(other)
+            if other == self.context or here is None or there is None or there.shape != here.shape:
+                continue
+            distance = float(np.linalg.norm(there - here))
+            if distance < best_distance:
+                best, best_distance = self.goals.goal(other), distance
+        return best
+
+    def _curious(self, cluster: int | None, rng: np.random.Generator) -> str:
+        """The relative move least tried from this merged state (ties: a random one)."""
+        model = self._model(self.context)
+        visits = [model.visits(cluster, k) if cluster is not None else 0 for k in self.moves]
+        least = min(visits)
+        tied = [k for k, v in zip(self.moves, visits) if v == least]
+        return tied[int(rng.integers(len(tied)))]
+
+    def _toward(self, goal: np.ndarray, motors: list[str] | tuple[str, ...]) -> list[tuple[str, float]]:
+        """Moves of ``motors`` onto the goal point, the farthest first (at most ``approach_step`` each)."""
+        gaps = []
+        for motor in motors:
+            gap = float(goal[self.motors.index(motor)]) - self.belief[motor]
+            if abs(gap) > self.s.approach_tolerance:
+                gaps.append((-abs(gap), self.motors.index(motor), motor, gap))
+        gaps.sort()
+        limit = self.s.approach_step
+        return [(motor, max(-limit, min(limit, gap))) for _, _, motor, gap in gaps]
 
     # ------------------------------------------------------------------ macro-actions
 
-    def _deltas(self, key: str) -> list[tuple[str, float]]:
-        """The relative moves of macro-action ``key`` (none for ``stay`` and ``look``)."""
-        if key.startswith("move:"):
-            _, motor, sign = key.split(":")
-            return [(motor, self.s.step if sign == "+" else -self.s.step)]
-        if key == APPROACH:
-            return self._approach()
-        return []
-
-    def _calls(self, key: str) -> tuple[MicroCall, ...]:
-        if key == LOOK:  # it looks because it does not know: any reading is welcome
-            self._expect = None
-            return tuple(MicroCall("function_0005", {"motor": m}) for m in self.motors)
-        calls = [self._move(motor, delta) for motor, delta in self._deltas(key)]
-        while len(calls) < 2:
-            moved = tuple(c.params["motor"] for c in calls)
-            calls.append(self._read(self._stalest(1, exclude=moved)[0]))
+    def _fill(self, calls: list[MicroCall], at_least: int) -> tuple[MicroCall, ...]:
+        """``calls`` and readings of the stalest motors it does not move, up to ``at_least`` calls."""
+        moved = {c.params["motor"] for c in calls}
+        while len(calls) < at_least:
+            motor = self._stalest(exclude=tuple(moved))
+            moved.add(motor)
+            calls.append(self._read(motor))
         return tuple(calls)
 
-    def _goal(self) -> int | None:
-        """The best-rewarded merged state among those that agree with the current readings of the
-        channels it does not move (e.g. a reach target): where to approach now."""
-        fixed = [i for i, c in enumerate(self.clusters.channels) if c not in self.motors and c in self.belief]
-        if not fixed:
-            return self.model.goal(self.s.goal_pseudo_count)
-        near = self.clusters.agreeing(self.belief, fixed)
-        return self.model.goal(self.s.goal_pseudo_count, among=near)
-
-    def _approach(self) -> list[tuple[str, float]]:
-        """Approximation moves: the joints farthest (in channel scales) from the goal state's centre,
-        at most ``approach_step`` each towards it."""
-        goal = self._goal()
-        if goal is None:
-            return []
-        centre = self.clusters.centre(goal)
-        scales = self.clusters.scales.scales()
-        gaps = []
-        for i, motor in enumerate(self.clusters.channels):
-            if motor not in self.motors or motor not in self.belief or centre[i] != centre[i]:
-                continue
-            gap = float(centre[i]) - self.belief[motor]
-            if abs(gap) / scales[i] > APPROACH_TOLERANCE:
-                gaps.append((-abs(gap) / scales[i], i, motor, gap))
-        gaps.sort()
-        limit = self.s.approach_step
-        return [(motor, max(-limit, min(limit, gap))) for _, _, motor, gap in gaps[: self.s.approach_joints]]
-
     def _read(self, motor: str) -> MicroCall:
-        at = self.belief.get(motor)
-        if at is not None and self._expect is not None:
-            self._expect[motor] = (at, at)
+        self._read_in_macro.add(motor)
+        if motor in self.fresh:
+            self._expect[motor] = (self.belief[motor], self.belief[motor])
         return MicroCall("function_0005", {"motor": motor})
 
     def _move(self, motor: str, delta: float) -> MicroCall:
-        at = self.belief.get(motor)
-        if at is not None and self._expect is not None:
+        at = self.belief[motor]
+        if motor in self.fresh:
             self._expect[motor] = (min(at, at + delta), max(at, at + delta))
         return MicroCall("function_0007", {"motor": motor, "delta": float(delta)})
 
-    def _stalest(self, n: int, exclude: tuple[str, ...] = ()) -> list[str]:
-        """The ``n`` motors whose reading is oldest (never read first), in motor order among equals."""
+    def _stalest(self, exclude: tuple[str, ...] = ()) -> str:
+        """The motor whose reading is oldest (never read first), in motor order among equals."""
         order = sorted((self._reading.get(m, (-1, -1)), i, m) for i, m in enumerate(self.motors) if m not in exclude)
-        return [m for _, _, m in order[:n]] or list(self.motors[:n])
+        return order[0][2] if order else self.motors[0]
 
     # ------------------------------------------------------------------ for people and tests
 
     def summary(self) -> dict[str, Any]:
-        return {"clusters": len(self.clusters), "decisions": self.decisions, "epsilon": self.epsilon,
-                "goal": self.model.goal(self.s.goal_pseudo_count)}
+        return {"clusters": len(self.clusters), "contexts": max(1, len(self.contexts)), "decisions": self.decisions,
+                "epsilon": self.epsilon, "counts": dict(sorted(self.counts.items())),
+                "goals": {c: [round(float(v), 3) for v in self.goals.goal(c)] for c in self.goals.contexts_with_goals()},
+                "priorities": {m: round(self.priorities.priority(m), 3) for m in self.motors}}
 
 
 def _motors(ctx: EngineContext, s: GraphConfig) -> tuple[str, ...]:

@@ -99,14 +99,3 @@ class StateClusters:
         self._sums[cluster, seen] += vector[seen]
         self._counts[cluster, seen] += 1
         return cluster
-
-    def agreeing(self, values: Mapping[str, float], channels: Sequence[int]) -> set[int]:
-        """Clusters whose centre is within ``radius`` of ``values`` on the given channel indices."""
-        if not len(self) or not channels:
-            return set(range(len(self)))
-        vector = self.vector(values)[list(channels)]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            centres = self._sums[:, channels] / self._counts[:, channels]
-        diff = np.abs(centres - vector) / self.scales.scales()[list(channels)]
-        diff = np.where(np.isnan(diff), np.inf, diff)
-        return {int(i) for i in np.nonzero(diff.max(axis=1) <= self.radius)[0]}

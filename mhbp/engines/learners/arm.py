@@ -16,7 +16,13 @@ macro-action is a move by 0 and ``function_0005`` calls for the joints the learn
 perceive again. It predicts each reading of its own
 macro-action (the clipped sum of what it believed and the move); a reading that differs means the
 body was moved by something else (a new episode's reset), and every other joint is then stale
-until perceived again. While a joint of its state is unknown or stale the learner does not
+until perceived again.
+
+What the task perceives for it (``PerceptionRecorded`` of source ``task``: the reach task's
+``Target.x/y/z``) is its *context*: each distinct set of those readings is one context, part of
+its state (a table, or a set of buffers, per context), and a fresh one means the world reset the
+arm (a surprise). Every learner thus gets the same perception on every task: its joints (by
+default all six of the right arm) and whatever the task perceives. While a joint of its state is unknown or stale the learner does not
 decide: it perceives those joints. While its previous macro-action is still running, a tick does nothing.
 """
 
@@ -99,6 +105,10 @@ class ArmSenses:
         self.pending = 0
         """Readings of the learner's own latest macro-action not yet seen."""
         self._predicted: dict[str, float] = {}
+        self._context: dict[str, float] = {}
+        self._contexts: dict[tuple[tuple[str, float], ...], int] = {}
+        self.context = 0
+        """The current context's id (0 before, or without, any task perception)."""
         self.surprised = False
         """A reading differed from the prediction since :meth:`take_surprise` was last asked."""
 
@@ -116,7 +126,16 @@ class ArmSenses:
             self._predicted[move.joint] = min(max(self._predicted[move.joint] + move.delta, self.low[i]), self.high[i])
 
     def observe(self, event: PerceptionRecorded) -> None:
-        """A perception was logged: keep a reading of one of the joints; check one of the learner's own."""
+        """A perception was logged: keep a reading of one of the joints; check one of the learner's
+        own; a task perception is the context (and a reset)."""
+        if event.source == "task":
+            self._context[event.name] = float(event.value)
+            key = tuple(sorted(self._context.items()))
+            self.context = self._contexts.setdefault(key, len(self._contexts) + 1)
+            self.surprised = True
+            self.fresh[:] = False
+            self._predicted.clear()
+            return
         i = self._index.get(event.name)
         if i is None or event.source != "motor":
             return
@@ -176,7 +195,8 @@ class ArmLearner:
     """The tick every right-arm learner runs; a subclass gives :meth:`decide` and :meth:`learn`.
 
     Settings it reads from the subclass's ``Config``: ``joints``, ``delta``, ``look``, ``epsilon_start``,
-    ``epsilon_end``, ``epsilon_half_life_seconds``."""
+    ``epsilon_end``, ``epsilon_half_life_seconds``. :attr:`context` is the current context's id
+    (see the module docstring)."""
 
     name = ""
     Config: Any = None
@@ -199,6 +219,11 @@ class ArmLearner:
         self.decisions = 0
         self.decided_last = False
         """Whether the previous macro-action was a decision (not a perception-only one)."""
+
+    @property
+    def context(self) -> int:
+        """The id of what the task perceives now (0 without a task perception)."""
+        return self.senses.context
 
     # ------------------------------------------------------------------ hook and tick
     def on_event(self, index: int, event: Event) -> None:

@@ -1,7 +1,8 @@
 """The ``mfec`` engine: model-free episodic control (Blundell et al. 2016) on the right arm.
 
-Per action a buffer of (state, best return seen), the state being the perceived positions of
-``[engines.mfec] joints`` normalised by their ranges to [0, 1]. ``Q(s, a)`` is the stored value
+Per context (what the task perceives, :mod:`.arm`) and action a buffer of (state, best return
+seen), the state being the perceived positions of ``[engines.mfec] joints`` (all six of the right
+arm by default) normalised by their ranges to [0, 1]. ``Q(s, a)`` is the stored value
 when ``s`` is in ``a``'s buffer (within ``match_tolerance``), else the mean over its ``k``
 nearest states (Euclidean); an action with an empty buffer is tried first. The return of a
 decision is the discounted sum of the rewards of the ``horizon`` decisions from it on (a finite
@@ -26,8 +27,9 @@ from mhbp.engines.learners.arm import RIGHT_ARM, ArmLearner, epsilon_greedy, nor
 class MfecConfig:
     """``[engines.mfec]``."""
 
-    joints: tuple[str, ...] = RIGHT_ARM[:4]
-    """The joints the learner moves and perceives (its state and its actions; the wrists barely move the hand)."""
+    joints: tuple[str, ...] = RIGHT_ARM
+    """The joints the learner moves and perceives (its state and its actions); the level field's
+    default: all six. (``mfec-tuned`` keeps the hand-picked ``RIGHT_ARM[:4]``.)"""
     delta: float = ranged(0.6, 0.0, 3.14, low_open=True)
     """Radians of one relative move."""
     look: bool = True
@@ -89,6 +91,7 @@ class _Open:
 
     state: np.ndarray
     action: int
+    context: int = 0
     total: float = 0.0
     weight: float = 1.0
     steps: int = 0
@@ -102,8 +105,20 @@ class MfecEngine(ArmLearner):
 
     def __init__(self, ctx: EngineContext) -> None:
         super().__init__(ctx)
-        self.buffers = [EpisodicBuffer(len(self.joints), self.settings.capacity) for _ in self.moves]
+        self._buffers: dict[int, list[EpisodicBuffer]] = {}
         self._open: list[_Open] = []
+
+    def buffers_of(self, context: int) -> list[EpisodicBuffer]:
+        """The per-action buffers of one context (made empty when first needed)."""
+        buffers = self._buffers.get(context)
+        if buffers is None:
+            buffers = self._buffers[context] = [EpisodicBuffer(len(self.joints), self.settings.capacity) for _ in self.moves]
+        return buffers
+
+    @property
+    def buffers(self) -> list[EpisodicBuffer]:
+        """The current context's per-action buffers."""
+        return self.buffers_of(self.context)
 
     def estimates(self, state: np.ndarray) -> np.ndarray:
         """Q of every action at believed positions ``state`` (radians)."""
@@ -113,7 +128,7 @@ class MfecEngine(ArmLearner):
 
     def decide(self, state: np.ndarray, epsilon: float) -> int:
         choice = epsilon_greedy(self.estimates(state), epsilon, self.ctx.rng)
-        self._open.append(_Open(normalised(state, self.senses.low, self.senses.high), choice))
+        self._open.append(_Open(normalised(state, self.senses.low, self.senses.high), choice, self.context))
         return choice
 
     def learn(self, reward: float, state: np.ndarray | None, surprised: bool) -> None:
@@ -137,5 +152,5 @@ class MfecEngine(ArmLearner):
         self._open = still
 
     def _close(self, item: _Open) -> None:
-        self.buffers[item.action].write(item.state, item.total, self.settings.match_tolerance)
+        self.buffers_of(item.context)[item.action].write(item.state, item.total, self.settings.match_tolerance)
 

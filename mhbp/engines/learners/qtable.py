@@ -1,7 +1,8 @@
 """The ``qtable`` engine: tabular Q-learning over the binned right-arm joint positions it perceives.
 
-State: each joint of ``[engines.qtable] joints`` as perceived, binned into ``bins`` equal parts
-of its range. Actions: ``stay`` and ±``delta`` on each joint (:func:`.arm.action_set`). Reward: the
+State: the context (what the task perceives, :mod:`.arm`) and each joint of ``[engines.qtable]
+joints`` (all six of the right arm by default) as perceived, binned into ``bins`` equal parts of
+its range (the same number for every joint by default). Actions: ``stay`` and ±``delta`` on each joint (:func:`.arm.action_set`). Reward: the
 sum of every ``FeedbackGiven`` value since the previous decision. After each decision's
 outcome is perceived, ``Q(s, a) += alpha * (r + gamma * max Q(s', ·) - Q(s, a))``; a transition
 during which the body was moved from outside (an episode's reset, perceived as a surprise) is
@@ -24,11 +25,12 @@ from mhbp.errors import ConfigError
 class QTableConfig:
     """``[engines.qtable]``."""
 
-    joints: tuple[str, ...] = RIGHT_ARM[:4]
-    """The joints the learner moves and perceives (its actions; the wrists barely move the hand)."""
-    bins: tuple[int, ...] = (1, 6, 1, 4)
+    joints: tuple[str, ...] = RIGHT_ARM
+    """The joints the learner moves and perceives (its actions); the level field's default: all six."""
+    bins: tuple[int, ...] = (3, 3, 3, 3, 3, 3)
     """Bins of each joint's range, in ``joints`` order (1 = the joint is left out of the state, and
-    not perceived again after a reset)."""
+    not perceived again after a reset); the level field's default: the same for every joint.
+    (``qtable-tuned`` keeps the hand-picked ``joints = RIGHT_ARM[:4]``, ``bins = (1, 6, 1, 4)``.)"""
     delta: float = ranged(0.6, 0.0, 3.14, low_open=True)
     """Radians of one relative move."""
     look: bool = True
@@ -103,7 +105,7 @@ class QTableEngine(ArmLearner):
         return np.asarray(self.settings.bins) > 1
 
     def decide(self, state: np.ndarray, epsilon: float) -> int:
-        key = self.table.key(state)
+        key = (self.context, *self.table.key(state))
         choice = epsilon_greedy(self.table.values(key), epsilon, self.ctx.rng)
         self._last = (key, choice)
         return choice
@@ -113,4 +115,4 @@ class QTableEngine(ArmLearner):
         if last is None or surprised or state is None:
             return
         s: QTableConfig = self.settings
-        self.table.update(last[0], last[1], reward, self.table.key(state), s.alpha, s.gamma)
+        self.table.update(last[0], last[1], reward, (self.context, *self.table.key(state)), s.alpha, s.gamma)

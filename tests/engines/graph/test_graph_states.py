@@ -59,13 +59,3 @@ def test_same_readings_give_same_clusters() -> None:
     one, two = StateClusters(("x", "y"), 0.4, 0.05), StateClusters(("x", "y"), 0.4, 0.05)
     assert [one.assign(r) for r in rows] == [two.assign(r) for r in rows]
     assert 1 < len(one) < 200
-
-
-def test_clusters_agreeing_on_some_channels() -> None:
-    clusters = StateClusters(("arm", "target"), radius=0.5, floor=1.0)
-    a = clusters.assign({"arm": 0.0, "target": 0.0})
-    b = clusters.assign({"arm": 0.0, "target": 3.0})
-    c = clusters.assign({"arm": 3.0, "target": 0.1})
-    assert clusters.agreeing({"arm": 9.0, "target": 0.2}, [1]) == {a, c}
-    assert clusters.agreeing({"arm": 9.0, "target": 3.0}, [1]) == {b}
-    assert clusters.agreeing({"arm": 9.0}, []) == {a, b, c}

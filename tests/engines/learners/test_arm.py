@@ -130,3 +130,26 @@ def test_a_run_the_learner_cannot_act_in_is_refused_in_one_line(change, words) -
     with pytest.raises(ConfigError) as err:
         check_arm_config(dataclasses.replace(base, micro_actions=ma), joints, RANGES, "qtable")
     assert words in str(err.value) and "\n" not in str(err.value)
+
+
+def test_a_task_perception_is_the_context_and_a_reset() -> None:
+    """What the task perceives (source ``task``) names the context; a fresh one makes every joint
+    stale (the world reset the arm), whether or not its values changed."""
+    senses = ArmSenses(RIGHT_ARM, RANGES)
+    for joint in RIGHT_ARM:
+        senses.observe(reading(joint, 0.1, None))
+    assert senses.state() is not None and senses.context == 0
+    for name, value in (("Target.x", 0.17), ("Target.y", -0.7), ("Target.z", 1.62)):
+        senses.observe(reading(name, value, None, source="task"))
+    first = senses.context
+    assert first != 0 and senses.state() is None and senses.take_surprise()
+    for joint in RIGHT_ARM:
+        senses.observe(reading(joint, 0.2, None))
+    for name, value in (("Target.x", -0.18), ("Target.y", -0.74), ("Target.z", 1.68)):
+        senses.observe(reading(name, value, None, source="task"))
+    second = senses.context
+    assert second not in (0, first) and senses.state() is None
+    for name, value in (("Target.x", 0.17), ("Target.y", -0.7), ("Target.z", 1.62)):
+        senses.observe(reading(name, value, None, source="task"))
+    assert senses.context == first, "the same readings are the same context"
+    assert senses.take_surprise() and senses.needs() == RIGHT_ARM

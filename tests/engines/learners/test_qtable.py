@@ -11,6 +11,7 @@ from mhbp.engines.learners.arm import RIGHT_ARM
 from mhbp.engines.learners.qtable import QTable, QTableConfig, QTableEngine
 from mhbp.registry import ENGINES
 from mhbp.errors import ConfigError
+from recorders.events import PerceptionRecorded
 from tests.engines.learners.toy_arm import ToyRun, context
 
 TOY = QTableConfig(joints=("RArmShx", "RArmEly"), bins=(8, 2), alpha=0.5, epsilon_half_life_seconds=60.0)
@@ -123,7 +124,7 @@ def test_without_f0007_perceives_the_moved_joint_is_read_by_function_0005() -> N
     (macro,) = engine.tick(0)
     reads = [c.params["motor"] for c in macro.calls if c.function == "function_0005"]
     assert macro.calls[0].function == "function_0007" and reads[0] == macro.calls[0].params["motor"]
-    assert reads == ["RArmShx", "RArmElx"] and engine.senses.pending == 2  # the binned joints of the default state
+    assert reads == list(RIGHT_ARM) and engine.senses.pending == 6  # every joint of the default (level-field) state
 
 
 def test_a_transition_across_a_perceived_reset_is_not_learnt_from() -> None:
@@ -136,3 +137,20 @@ def test_a_transition_across_a_perceived_reset_is_not_learnt_from() -> None:
     engine.decide(state, epsilon=0.0)
     engine.learn(10.0, state, surprised=False)
     assert sum(float(q.sum()) for q in engine.table._q.values()) == pytest.approx(settings.alpha * 10.0)
+
+
+def test_the_context_is_part_of_the_state() -> None:
+    """The same joint bins in two contexts (two perceived targets) are two Q-table states."""
+    engine = QTableEngine(context(0, QTableConfig(joints=("RArmShx",), bins=(2,), look=False, epsilon_start=0.0,
+                                                  epsilon_end=0.0)))
+    keys = []
+    for target in (0.5, -0.5):
+        engine.on_event(0, PerceptionRecorded(t_ns=0, perception_id=1, name="Target.x", value=target, action_id=None,
+                                              source="task"))
+        engine.on_event(0, PerceptionRecorded(t_ns=0, perception_id=2, name="RArmShx", value=0.3, action_id=None,
+                                              source="motor"))
+        engine.senses.take_surprise()
+        engine.decide(np.array([0.3]), 0.0)
+        keys.append(engine._last[0])
+    assert keys[0][1:] == keys[1][1:] and keys[0][0] != keys[1][0]
+    assert len(engine.table) == 2
