@@ -208,6 +208,8 @@ class GraphEngine:
                 self.context = self.contexts.id_of([self.context_values[n] for n in sorted(self.context_values)])
                 goal = self.goals.goal(self.context)
         self._expect = {}
+        if interrupted:
+            self.goals.forgive(self.context)
         return interrupted
 
     def _surprising(self, r: Reading) -> bool:
@@ -303,7 +305,11 @@ class GraphEngine:
         return APPROACH, self._fill([self._move(m, d) for m, d in moves], 2)
 
     def _nearest_goal(self) -> np.ndarray | None:
-        """The goal of the other context whose readings are nearest the current ones (None if none has one)."""
+        """Where a guided jump heads: the best point this context ever had (out of favour now), else
+        the goal of the other context whose readings are nearest the current ones (None if none has one)."""
+        mine = self.goals.best_ever(self.context)
+        if mine is not None:
+            return mine
         here = self.contexts.vector(self.context)
         best, best_distance = None, float("inf")
         for other in self.goals.contexts_with_goals():

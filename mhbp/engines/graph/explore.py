@@ -12,7 +12,8 @@ unlike those they never throw the free-standing body over.
 Through the perceived goal: once another context has a goal (another reach target was found),
 a jump heads, with probability ``near``, for positions drawn around the goal of the context
 whose readings are nearest to the current one (``spread`` radians of Gaussian spread, still at
-most ``reach`` from where each motor is): nearby targets are reached by similar arm poses.
+most ``reach`` from where each motor is): nearby targets are reached by similar arm poses. A
+context whose own goal fell out of favour searches around that goal the same way.
 """
 
 from __future__ import annotations

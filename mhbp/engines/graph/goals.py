@@ -11,7 +11,8 @@ which may be half-way through a macro-action) and the arrivals (the agent's Stat
 Its mean is its reward sum over its arrivals plus ``pseudo_count`` (a point rewarded often beats
 one rewarded once). A point is *out of favour* once ``patience`` arrivals in a row earned
 nothing (the world changed, or the reward came while the arm passed by); a reward there brings
-it back. The **goal** of a context is its point in favour with the best mean, if that is above
+it back, and so does the next reset (:meth:`GoalPoints.forgive`): the free-standing body sways
+differently from one episode to the next, so a point that failed in one may pay in the next. The **goal** of a context is its point in favour with the best mean, if that is above
 0. Unlike a merged state's centre (the mean of every member, rewarded or not) the goal is a place
 the reward was actually earned, so approaching it cannot stall in a corner of a merged state
 that was rewarded elsewhere; and when the body's sway pushes the hand out of a small rewarded
@@ -112,6 +113,13 @@ class GoalPoints:
         self._rewarded.setdefault(context, set()).add(key)
         self._changed(context)
 
+    def forgive(self, context: int) -> None:
+        """Every point of ``context`` back in favour (the world reset the arm: a new episode)."""
+        points = self._points.get(context, {})
+        for key in self._rewarded.get(context, ()):
+            points[key].streak = 0
+        self._changed(context)
+
     def mean(self, context: int, key: tuple[float, ...]) -> float:
         point = self._points[context][key]
         return point.reward / (point.arrivals + self.pseudo_count)
@@ -131,6 +139,15 @@ class GoalPoints:
             self._best[context] = best
         key = self._best[context]
         return None if key is None else self._points[context][key].vector
+
+    def best_ever(self, context: int) -> np.ndarray | None:
+        """The point of ``context`` with the best mean, in favour or not (None if none is above 0)."""
+        best, best_value = None, 0.0
+        for key in sorted(self._rewarded.get(context, ())):
+            value = self.mean(context, key)
+            if value > best_value + 1e-12:
+                best, best_value = key, value
+        return None if best is None else self._points[context][best].vector
 
     def goal_value(self, context: int) -> float:
         """The goal's mean reward (0 without a goal)."""

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from mhbp.benchmark.agents import benchmark_config
 from mhbp.config.experiments import load_config
 from mhbp.registry import ENGINES
 from mhbp.errors import ConfigError
@@ -106,3 +107,24 @@ def test_graph_learns_arm_over_head_in_ten_minutes(tmp_path) -> None:
         early_mean, late_mean = sum(early) / len(early), sum(late) / len(late)
         learnt.append((round(early_mean, 2), round(late_mean, 2)))
     assert sum(late >= 0.75 and late - early >= 0.05 for early, late in learnt) >= 2, learnt
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(900)
+def test_graph_learns_reach_late_beats_early(tmp_path) -> None:
+    """The goal-conditioned task: the benchmark's graph agent on ``reach`` for 6 simulated minutes;
+    its time on task in minutes 4-6 (a goal per perceived target found and approached after each
+    reset) beats minutes 0-2 (still jumping to find the first rewards) by at least 0.2 on at least
+    2 of 3 seeds."""
+    learnt = []
+    for seed in (0, 1, 2):
+        out = tmp_path / f"reach-{seed}.mcap"
+        record(benchmark_config("reach", "graph", 6.0), seed, out=out, graph="none", handle_sigint=False)
+        events, status = read_events(out)
+        assert status.complete
+        scores = episode_scores(events)
+        assert len(scores) == 18, "6 minutes hold 18 episodes of 20 s"
+        early = [s.time_on_task for s in scores if s.start_ns < 120 * 10**9]
+        late = [s.time_on_task for s in scores if s.start_ns >= 240 * 10**9]
+        learnt.append((round(sum(early) / len(early), 2), round(sum(late) / len(late), 2)))
+    assert sum(late - early >= 0.2 for early, late in learnt) >= 2, learnt

@@ -146,3 +146,20 @@ def test_the_feed_gives_only_what_is_new_oldest_first_as_typed_records() -> None
     assert nodes[0] == ChainNode("State", 1, 1, (0,)) and nodes[-1] == ChainNode("Reward", CHAIN_PAGE + 5, CHAIN_PAGE + 5,
                                                                                     value=10.0, source="task")
     assert list(feed.chain()) == []
+
+
+def test_a_reset_forgives_and_the_best_point_ever_stays_known() -> None:
+    """A point out of favour in one episode is tried again after the next reset; the best point
+    ever (in favour or not) is where a search for the lost goal starts."""
+    g = GoalPoints(pseudo_count=1.0, patience=2)
+    point = v(0.4, -0.2)
+    g.arrive(0, point)
+    g.reward(0, point, 10.0)
+    g.arrive(0, point)
+    g.arrive(0, point)
+    assert g.goal(0) is None and np.array_equal(g.best_ever(0), point)
+    g.forgive(1)
+    assert g.goal(0) is None, "forgiving another context changes nothing here"
+    g.forgive(0)
+    assert np.array_equal(g.goal(0), point)
+    assert g.best_ever(5) is None
