@@ -11,17 +11,20 @@ Each tick (``engines.interval_seconds``) that its previous macro-action has had 
    stale until perceived again;
 2. reads the chain's new States and Rewards (:mod:`.feed`) and learns from each transition
    between two of its own States that the world did not interrupt: the merged-state transition
-   model with the rewards per category (:mod:`.model`, :mod:`.states`), and the goal points — the
-   exact motor readings it arrived at, with the weighted rewards that arrival earned, per
-   context (:mod:`.goals`);
+   model with the rewards per category (:mod:`.model`, :mod:`.states`), and the goal points per
+   context (:mod:`.goals`): each State it made is an arrival at its exact motor readings, and
+   each weighted Reward is credited to where the arm was when it came (the running
+   macro-action's start plus the moves it had made by then). A reset puts every point of the
+   context back in favour;
 3. logs a ``StateCreated`` of its fresh readings and picks one macro-action:
 
    - motors stale: *recover* — the fresh motors that are off the context's goal point move back
      first, then the stale motors are perceived, the ones whose reading after a reset is usually
      farthest from the goal first (:mod:`.attention`); without a goal, *look* at every stale motor;
-   - the context has no goal yet: *jump* — move ``jump_joints`` motors to uniform positions up to
-     ``jump_reach`` from where they are, or, through the perceived goal, around the goal of the
-     nearest other context (:mod:`.explore`), so every check sees the arm somewhere new;
+   - the context has no goal (in favour): *jump* — move ``jump_joints`` motors to uniform positions
+     up to ``jump_reach`` from where they are, or, with probability ``jump_near``, around the best
+     point this context ever had, else (through the perceived goal) around the goal of the nearest
+     other context (:mod:`.explore`), so every check sees the arm somewhere new;
    - otherwise ε-greedy: with probability ε (decaying to a floor, never 0) a relative move of one
      motor by ±``step``, the one least tried from this merged state (curiosity); else *approach*
      the goal point (thesis fig. 39's approximation actions: every motor off the point moves
