@@ -92,7 +92,10 @@ def coerce(tp: Any, value: Any) -> Any:
     elif typing.get_origin(tp) is tuple:
         if isinstance(value, (list, tuple)):
             inner = typing.get_args(tp)[0]
-            return tuple(coerce(inner, v) for v in value)
+            try:
+                return tuple(coerce(inner, v) for v in value)
+            except TypeError:
+                raise TypeError(describe(tp)) from None  # the array's type, not its element's
     raise TypeError(describe(tp))
 
 
@@ -111,9 +114,9 @@ def check_fields(where: str, label: str, cls: type, table: Any) -> dict[str, Any
             )
         try:
             out[key] = coerce(types[key], value)
-        except TypeError:
+        except TypeError as exc:
             raise ConfigError(
-                f"{where}: [{label}] {key} must be {describe(types[key])}, got {value!r} ({type_name(value)})"
+                f"{where}: [{label}] {key} must be {exc}, got {value!r} ({type_name(value)})"
             ) from None
         allowed = ranges.get(key)
         if allowed is not None and out[key] not in allowed:

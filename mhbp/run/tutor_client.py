@@ -11,6 +11,7 @@ import json
 import secrets
 import socket
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from mhbp.errors import TutorError
@@ -21,10 +22,11 @@ ATTEMPTS = 3
 """Sends of one message before the client gives up."""
 
 
-def send_reward(value: float, note: str = "", *, announce: Path | None = None, run: str | None = None, timeout: float = 5.0) -> dict:
+def send_reward(value: float, note: str = "", *, announce: Path | None = None, run: str | None = None, timeout: float = 5.0,
+                warn: Callable[[str], None] | None = None) -> dict:
     """Send one reward to the running recording (``announce`` file, else the one of run ``run``, else
     the only one listening); returns its reply. Raises :class:`TutorError`."""
-    path = announce if announce is not None else find_announce(run)
+    path = announce if announce is not None else find_announce(run, warn=warn)
     info = read_announce(path)
     port, token = int(info["port"]), str(info["token"])
     message = build_message(token, value, note, secrets.token_hex(16))
@@ -33,7 +35,7 @@ def send_reward(value: float, note: str = "", *, announce: Path | None = None, r
     failure: OSError | None = None
     for attempt in range(ATTEMPTS):
         try:
-            reply = _exchange(port, message, timeout)
+            reply = exchange(port, message, timeout)
             break
         except OSError as exc:  # refused, reset or timed out: the same message again (same id)
             failure = exc
@@ -55,8 +57,9 @@ def send_reward(value: float, note: str = "", *, announce: Path | None = None, r
     return answer
 
 
-def _exchange(port: int, message: bytes, timeout: float) -> bytes:
-    """Send ``message`` on a new connection and read the answer (to its newline or EOF) within ``timeout``."""
+def exchange(port: int, message: bytes, timeout: float) -> bytes:
+    """Send ``message`` on a new connection to the recording's tutor socket at ``port`` and read the
+    answer (to its newline or EOF) within ``timeout`` (also what the Foxglove view forwards through)."""
     deadline = time.monotonic() + timeout
     with socket.create_connection(("127.0.0.1", port), timeout=timeout) as conn:
         conn.sendall(message)

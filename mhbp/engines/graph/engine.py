@@ -52,6 +52,7 @@ from mhbp.engines.graph.feed import MemoryFeed, Reading
 from mhbp.engines.graph.goals import NO_CONTEXT, Contexts, GoalPoints
 from mhbp.engines.graph.model import TransitionModel
 from mhbp.engines.graph.states import StateClusters
+from mhbp.engines.memory import Reward
 from mhbp.errors import ConfigError
 from recorders.events import Event, MacroActionCreated, MicroCall, StateCreated
 
@@ -242,7 +243,7 @@ class GraphEngine:
     def _learn(self) -> None:
         """Every State and Reward of the chain since the last read becomes part of what it knows."""
         for node in self.feed.chain():
-            if node.kind == "Reward":
+            if isinstance(node, Reward):
                 self._pending.append((node.source, node.value))
                 self._credit(node.t_ns, self._model(self.context).weight(node.source) * node.value)
                 continue
