@@ -7,8 +7,9 @@ import pytest
 
 from mhbp.engines.graph.attention import Priorities
 from mhbp.engines.graph.explore import MARGIN, jump
-from mhbp.engines.graph.feed import CHAIN_PAGE, ChainNode, MemoryFeed, Reading
+from mhbp.engines.graph.feed import CHAIN_PAGE, MemoryFeed
 from mhbp.engines.graph.goals import NO_CONTEXT, Contexts, GoalPoints
+from mhbp.engines.memory import ChainNode, Reading, Reward, State
 
 ARM = ("RArmUsy", "RArmShx", "RArmEly", "RArmElx", "RArmUwy", "RArmMwx")
 RANGES = {"RArmUsy": (-1.96, 1.96), "RArmShx": (-1.57, 1.57), "RArmEly": (0.0, 3.14),
@@ -119,32 +120,30 @@ class FakeMemory:
     """The two memory reads the feed makes, over lists of rows (an in-memory fake of pure logic)."""
 
     def __init__(self) -> None:
-        self.readings: list[dict] = []
-        self.chain: list[dict] = []
+        self.readings: list[Reading] = []
+        self.chain: list[ChainNode] = []
 
-    def current_perceptions(self, limit: int) -> list[dict]:
-        return sorted(self.readings, key=lambda r: (r["t_ns"], r["id"]), reverse=True)[:limit]
+    def current_perceptions(self, limit: int) -> list[Reading]:
+        return sorted(self.readings, key=lambda r: (r.t_ns, r.id), reverse=True)[:limit]
 
-    def chain_after(self, t_ns: int, node_id: int, limit: int) -> list[dict]:
-        return [r for r in self.chain if (r["t_ns"], r["id"]) > (t_ns, node_id)][:limit]
+    def chain_after(self, t_ns: int, node_id: int, limit: int) -> list[ChainNode]:
+        return [r for r in self.chain if (r.t_ns, r.id) > (t_ns, node_id)][:limit]
 
 
 def test_the_feed_gives_only_what_is_new_oldest_first_as_typed_records() -> None:
     memory = FakeMemory()
     feed = MemoryFeed(memory, window=10)
-    memory.readings += [{"id": 1, "name": "RArmShx", "value": 0.5, "t_ns": 0}, {"id": 2, "name": "Target.x", "value": 0.1, "t_ns": 0}]
-    assert feed.readings() == [Reading(0, 1, "RArmShx", 0.5), Reading(0, 2, "Target.x", 0.1)]
+    memory.readings += [Reading(id=1, name="RArmShx", value=0.5, t_ns=0), Reading(id=2, name="Target.x", value=0.1, t_ns=0)]
+    assert feed.readings() == [Reading(id=1, name="RArmShx", value=0.5, t_ns=0), Reading(id=2, name="Target.x", value=0.1, t_ns=0)]
     assert feed.readings() == []
-    memory.readings.append({"id": 5, "name": "RArmEly", "value": 1, "t_ns": 250})
-    assert feed.readings() == [Reading(250, 5, "RArmEly", 1.0)]
-    memory.chain = [{"kind": "State", "id": i, "t_ns": i, "action_ids": [i - 1], "value": None, "source": None}
-                    for i in range(1, CHAIN_PAGE + 3)]
-    memory.chain.append({"kind": "Reward", "id": CHAIN_PAGE + 5, "t_ns": CHAIN_PAGE + 5, "action_ids": None,
-                         "value": 10, "source": "task"})
+    memory.readings.append(Reading(id=5, name="RArmEly", value=1.0, t_ns=250))
+    assert feed.readings() == [Reading(id=5, name="RArmEly", value=1.0, t_ns=250)]
+    memory.chain = [State(id=i, t_ns=i, action_ids=(i - 1,)) for i in range(1, CHAIN_PAGE + 3)]
+    memory.chain.append(Reward(id=CHAIN_PAGE + 5, t_ns=CHAIN_PAGE + 5, value=10.0, source="task"))
     nodes = list(feed.chain())
     assert len(nodes) == CHAIN_PAGE + 3, "more than one page is read to the end"
-    assert nodes[0] == ChainNode("State", 1, 1, (0,)) and nodes[-1] == ChainNode("Reward", CHAIN_PAGE + 5, CHAIN_PAGE + 5,
-                                                                                    value=10.0, source="task")
+    assert nodes[0] == State(id=1, t_ns=1, action_ids=(0,))
+    assert nodes[-1] == Reward(id=CHAIN_PAGE + 5, t_ns=CHAIN_PAGE + 5, value=10.0, source="task")
     assert list(feed.chain()) == []
 
 
