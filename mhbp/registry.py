@@ -11,7 +11,8 @@ look names up in an entry-point group of the installed distributions' metadata, 
 
 - a registered name: the built-ins (``babbling``, ``brainstorm``, ``understanding``, ``decision``,
   ``curiosity``, ``graph``, the learners ``qtable`` and ``mfec``, the benchmark's ``oracle`` and
-  ``random-walk``), each pointing at its ``"module:Class"``; :meth:`Registry.register` adds more;
+  ``random-walk``, and ``gym``, ``ppo``, ``dqn``, driven from outside through :mod:`mhbp.gym`), each
+  pointing at its ``"module:Class"``; :meth:`Registry.register` adds more;
 - an entry point of the group ``mhbp.engines``
   (``[project.entry-points."mhbp.engines"] my-engine = "my_pkg.engine:MyEngine"``);
 - ``"package.module:Class"``: the module is imported and the class taken from it.
@@ -152,6 +153,9 @@ ENGINE_BUILTINS = {
     "mfec": "mhbp.engines.learners.mfec:MfecEngine",
     "oracle": "mhbp.engines.oracle:OracleEngine",
     "random-walk": "mhbp.engines.random_walk:RandomWalkEngine",
+    "gym": "mhbp.gym.engine:GymEngine",
+    "ppo": "mhbp.gym.engine:PpoEngine",
+    "dqn": "mhbp.gym.engine:DqnEngine",
 }
 """The engines that ship with mHBP, by name (imported only when asked for)."""
 

@@ -252,6 +252,24 @@ class InputRejected(Event):
 
 
 @dataclass(frozen=True)
+class ActionChosen(Event):
+    """An agent outside mHBP chose the next action of an engine it drives (``mhbp.gym``: one Gymnasium
+    ``step``). External input, like a human tutor's reward: logged at the simulation time it is
+    applied (the engine's tick), just before the macro-action it becomes, and re-applied from the
+    log by a replay (:mod:`mhbp.run.inputs`)."""
+
+    KIND: ClassVar[str] = "action_chosen"
+    TOPIC: ClassVar[str] = "/mhbp/input/action"
+
+    engine: str
+    """How ``engines.extra`` names the engine that carries it out (``gym``, ``ppo``, ``dqn``)."""
+    action: int
+    """Index into the engine's action set (the environment's ``Discrete`` action)."""
+    label: str
+    """What the action is: ``stay``, or a joint and its relative move (``RArmShx+0.6``)."""
+
+
+@dataclass(frozen=True)
 class EpisodeStarted(Event):
     """The task environment started an episode (``[task]``, ``mhbp.tasks``): it set the right arm to a
     low pose. Learners must not read it (it is the environment's record, not a perception)."""
@@ -309,6 +327,7 @@ EVENT_TYPES: dict[str, type[Event]] = {
         DecisionMade,
         JointStates,
         InputRejected,
+        ActionChosen,
         EpisodeStarted,
         TaskChecked,
         RunEnded,

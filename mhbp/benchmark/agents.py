@@ -93,6 +93,12 @@ AGENTS: dict[str, AgentPreset] = {
 }
 """Every agent of the benchmark by name."""
 
+RL_AGENTS = ("ppo", "dqn")
+"""Deep-RL baselines: Stable-Baselines3 trained through the Gymnasium environment (:mod:`mhbp.gym.sb3`;
+``pip install 'mhbp[rl]'``). They run only when ``--agents`` names them."""
+AGENTS.update({name: _engine_agent(name, f"Stable-Baselines3 {name.upper()} trained through the Gymnasium environment (mhbp.gym)")
+               for name in RL_AGENTS})
+
 
 def _known(kind: str, name: str, known: dict[str, Any]) -> None:
     if name not in known:

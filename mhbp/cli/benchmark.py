@@ -26,8 +26,8 @@ def learning_command(
     ),
     agents: str = typer.Option(
         None, "--agents", show_default=False,
-        help="Comma-separated agents to compare, e.g. graph,thesis,control,oracle. Default: every agent "
-             "(see LEARNING.md for what each one is). 'control' is the thesis engine with its memory made "
+        help="Comma-separated agents to compare, e.g. graph,thesis,control,oracle. Default: every agent but "
+             "the deep-RL ppo and dqn, which need 'pip install mhbp[rl]' (see LEARNING.md for what each one is). 'control' is the thesis engine with its memory made "
              "useless; every other agent is also compared with it seed by seed.",
     ),
     seeds: str = typer.Option(None, "--seeds", show_default=False,
@@ -61,12 +61,12 @@ def learning_command(
 
     Example: mhbp benchmark learning --tier smoke --agents oracle,random-walk -o out/bench"""
     # deferred: command body; 'mhbp --help' stays fast
-    from mhbp.benchmark.agents import AGENTS
+    from mhbp.benchmark.agents import AGENTS, RL_AGENTS
     from mhbp.benchmark.learning import headline, run_benchmark
     from mhbp.benchmark.plan import check_folder, parse_agents, plan_benchmark
 
     check_folder(output, resume=resume, force=force)
-    names = parse_agents(agents) if agents is not None else tuple(AGENTS)
+    names = parse_agents(agents) if agents is not None else tuple(a for a in AGENTS if a not in RL_AGENTS)
     plan = plan_benchmark(task, names, seeds, minutes, tier)
     typer.echo(f"benchmark {plan.task}: {len(plan.agents)} agent(s) × {len(plan.seeds)} seed(s) = {len(plan.sweep.tasks)} run(s)"
                f" of {plan.minutes:g} simulated minutes")

@@ -21,6 +21,17 @@ projector; the memory is synced (``EpisodeMemory.sync``) before any engine reads
 cycle, drift check, brainstorm pick), so what an engine sees after event *k* is the offline
 projection of the first *k* events, whichever backend (``decision.memory``) serves it.
 
+An extra engine may be driven from outside (``mhbp.gym``: a Gymnasium agent, Stable-Baselines3):
+such an engine has ``wants_action(now) -> bool`` and ``choose(now, action) -> ActionChosen``. The
+loop is then a generator (:meth:`Agent.loop`) that pauses at each of its ticks (:class:`Pause`, after
+the task, joint-state … timers of that instant have fired, so a check at the decision instant counts
+for the action before it); at a tick that wants an action the driver gives one (:meth:`Agent.give`),
+which is logged as ``ActionChosen`` and carried out by the engine's tick. A replay gives the logged
+actions back as inputs (:class:`~mhbp.run.inputs.ExternalAction`) and does not pause for them;
+:meth:`Agent.run` is the same loop with no driver. A tick that wants an action nobody gave ends the
+loop as ``interrupted`` when ``stop()`` says so (a driver that closed its run, the replay of such a
+run), else it is an error.
+
 Macro-actions wait in two queues, the Decision Engine's (a plan's first step, fallbacks) and
 the timers' (baseline babbling and brainstorm); when both hold work the controller takes from
 them in turn, one macro-action each, so neither starves the other. The steps of a plan run back
@@ -33,14 +44,15 @@ macro-actions already wait there (it skips that tick), so the backlog stays boun
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Generator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
 from mhbp.config.model import RunConfig
+from mhbp.errors import ConfigError
 from mhbp.ids import IdCounter
 from mhbp.run.engine_set import EngineSet
-from mhbp.run.inputs import InputSource
+from mhbp.run.inputs import ExternalAction, InputSource
 from mhbp.run.stats import AgentStats
 from mhbp.run.timers import NS, ORDER, Timers, extra_timer, ns
 from mhbp.run.tutor_protocol import TutorRejected, TutorReward
@@ -60,10 +72,24 @@ if TYPE_CHECKING:
     from mhbp.body.controller import Controller
     from mhbp.tasks.environment import TaskEnvironment
 
-__all__ = ["MAX_PENDING", "Agent", "AgentStats", "EventSink", "Projector"]
+__all__ = ["MAX_PENDING", "Agent", "AgentStats", "EventSink", "Pause", "Projector"]
 
 MAX_PENDING = 3
 """Timer-made macro-actions that may wait for the controller before a timer skips its tick."""
+
+
+@dataclass(frozen=True)
+class Pause:
+    """Where the loop waits for its driver: a tick of ``engine`` (its name in ``engines.extra``) at ``t_ns``."""
+
+    engine: str
+    t_ns: int
+    wants_action: bool
+    """Whether this tick decides: the driver must :meth:`Agent.give` an action before the loop goes on."""
+
+
+class _Stopped(Exception):
+    """``stop()`` said stop at a tick that waits for an action (see the module docstring)."""
 
 
 class EventSink(Protocol):
@@ -153,39 +179,58 @@ class Agent:
         self._cycle_waiting = False
         self._babble_interval = config.babbling.interval_seconds
         self.timers = timers
+        self._given: dict[str, tuple[int, int]] = {}
+        """Engine name → (t_ns, action): an outside agent's action for that engine's tick at ``t_ns``."""
         self._emit_indexed(0, header)
 
     # ------------------------------------------------------------------ main loop
     def run(self, sim_seconds: float | None = None) -> AgentStats:
         """Run until ``sim_seconds`` (default ``run.sim_seconds``) or ``stop()``; returns the stats.
 
-        The caller closes the log with ``RunEnded`` (see :meth:`ended_event`)."""
+        :meth:`loop` with no driver. The caller closes the log with ``RunEnded`` (see :meth:`ended_event`)."""
+        steps = self.loop(sim_seconds)
+        while True:
+            try:
+                next(steps)
+            except StopIteration as done:
+                return done.value
+
+    def loop(self, sim_seconds: float | None = None) -> Generator[Pause, None, AgentStats]:
+        """The loop, pausing at every tick of an engine driven from outside (see the module docstring);
+        returns the stats when it ends (``sim_seconds``, default ``run.sim_seconds``, or ``stop()``)."""
         end_ns = ns(self.config.run.sim_seconds if sim_seconds is None else sim_seconds)
         step_ns = max(1, ns(self.config.run.timestep))
         reason = "completed"
-        while True:
-            now = self.controller.time_ns
-            if now >= end_ns:
-                break
-            if self.stop():
-                reason = "interrupted"
-                break
-            if self.pace is not None:
-                self.pace(now)
-            self._apply_inputs(now)
-            self._fire_timers(now)
-            if not self._execute_one():
-                target = self.timers.next_due(end_ns)
-                self.controller.advance(max(target - now, step_ns) / NS)
-                if self._advance_log is not None:
-                    self._advance_log(self.controller.time_ns)
-            self.stats.sim_ns = self.controller.time_ns
-            if self.on_step is not None:
-                self.on_step(self.stats)
+        try:
+            while True:
+                now = self.controller.time_ns
+                if now >= end_ns:
+                    break
+                if self.stop():
+                    reason = "interrupted"
+                    break
+                if self.pace is not None:
+                    self.pace(now)
+                self._apply_inputs(now)
+                yield from self._fire_timers(now)
+                if not self._execute_one():
+                    target = self.timers.next_due(end_ns)
+                    self.controller.advance(max(target - now, step_ns) / NS)
+                    if self._advance_log is not None:
+                        self._advance_log(self.controller.time_ns)
+                self.stats.sim_ns = self.controller.time_ns
+                if self.on_step is not None:
+                    self.on_step(self.stats)
+        except _Stopped:
+            reason = "interrupted"
         self._drain_inputs()
         self.projector.sync()
         self.stats.ended = reason
         return self.stats
+
+    def give(self, engine: str, t_ns: int, action: int) -> None:
+        """The outside agent's ``action`` for the tick of ``engine`` at ``t_ns`` (the :class:`Pause` it answers)."""
+        self._given[engine] = (t_ns, action)
 
     def ended_event(self) -> RunEnded:
         return RunEnded(t_ns=self.controller.time_ns, reason=self.stats.ended or "completed")
@@ -220,29 +265,53 @@ class Agent:
         if self.inputs is None:
             return
         for item in self.inputs.poll(now):
-            if isinstance(item, TutorReward):
+            if isinstance(item, ExternalAction):  # a logged action: its engine's tick at ``t_ns`` takes it
+                self._given[item.engine] = (item.t_ns, item.action)
+            elif isinstance(item, TutorReward):
                 self._emit(self.understanding.from_tutor(now, item.value, item.note))
             elif isinstance(item, TutorRejected):
                 self._emit(InputRejected(t_ns=now, reason=item.reason, size=item.size, count=item.count))
 
     # ------------------------------------------------------------------ timers firing
-    def _fire_timers(self, now: int) -> None:
+    def _fire_timers(self, now: int) -> Generator[Pause, None, None]:
         for name in ORDER:
             if self.timers.is_due(name, now):
                 getattr(self, f"_tick_{name}")(now)
         for name, engine in self.extra:
             if self.timers.is_due(extra_timer(name), now):
-                self._tick_extra(name, engine, now)
+                yield from self._tick_extra(name, engine, now)
 
-    def _tick_extra(self, name: str, engine: Any, now: int) -> None:
+    def _tick_extra(self, name: str, engine: Any, now: int) -> Generator[Pause, None, None]:
         """An extra engine's tick: it may read the memory (synced first); a macro-action it makes
-        waits in the timers' queue, any other event (e.g. an intrinsic reward) is logged at once."""
+        waits in the timers' queue, any other event (e.g. an intrinsic reward) is logged at once.
+        An engine driven from outside pauses the loop first, and takes its action when it decides."""
         self.timers.every(extra_timer(name), ns(self.config.engines.interval_seconds), now)
         if len(self._timed) >= MAX_PENDING:
             self.stats.skipped_ticks[name] += 1
             return
         self.memory.sync()
+        wants = getattr(engine, "wants_action", None)
+        if wants is not None:
+            wanted = bool(wants(now))
+            if not (wanted and self._given.get(name, (None,))[0] == now):  # a replayed action needs no driver
+                yield Pause(name, now, wanted)
+            if wanted:
+                self._emit(engine.choose(now, self._take_action(name, now)))
         self._queue_action(list(engine.tick(now)), urgent=False)
+
+    def _take_action(self, name: str, now: int) -> int:
+        given = self._given.pop(name, None)
+        if given is not None and given[0] == now:
+            return given[1]
+        if self.stop():
+            raise _Stopped
+        if given is not None:
+            raise ConfigError(f"engine '{name}' was given an action for t={given[0] / NS:.3f} s, but its tick is at "
+                              f"t={now / NS:.3f} s", hint="give each action at the pause it answers")
+        raise ConfigError(f"engine '{name}' waits for an action at t={now / NS:.3f} s and nothing gives it one: "
+                          "its actions come from an agent outside mHBP",
+                          hint="drive the run through mhbp.gym (gymnasium.make(\"mhbp/ArmOverHead-v0\") after "
+                               "'import mhbp.gym'), or replay its log")
 
     def _tick_task(self, now: int) -> None:
         self._emit_all(self.task.fire(now))

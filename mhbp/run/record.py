@@ -26,6 +26,14 @@ reported after the log is finished and renamed.
 The log is written to ``LOG.partial`` and renamed to ``LOG`` only when the run ended cleanly
 (completed, or interrupted with Ctrl-C or SIGTERM); a crash leaves the readable ``.partial`` and never
 touches an existing ``LOG``.
+
+:func:`open_recording` is the same recording held open for a driver that steps its session
+(:mod:`mhbp.gym`: a Gymnasium environment's ``step`` calls; :meth:`Session.step`): the log is closed,
+and renamed, when the ``with`` block ends (a loop still going is interrupted first). :func:`record`
+is ``open_recording`` and the whole loop; a run whose extra engine is driven from outside
+(``ActionChosen``) is driven by that engine's ``driver`` (the benchmark's ``ppo`` and ``dqn``: a
+Stable-Baselines3 training run), refused when it has none (``gym``: only a Gymnasium user drives
+it), or replays the actions of ``inputs``.
 """
 
 from __future__ import annotations
@@ -36,7 +44,7 @@ import signal
 import threading
 import time
 from collections.abc import Callable, Iterable, Iterator
-from contextlib import contextmanager, nullcontext
+from contextlib import ExitStack, contextmanager, nullcontext
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -46,9 +54,10 @@ import neo4j
 from mhbp.body import load_body
 from mhbp.config.engine_tables import complete as complete_engine_settings
 from mhbp.config.model import RunConfig
-from mhbp.errors import GraphError, LogError, MhbpError, Neo4jUnavailableError
+from mhbp.errors import ConfigError, GraphError, LogError, MhbpError, Neo4jUnavailableError
 from mhbp.graphdb.connect import driver_or_open
 from mhbp.outputs import OutputClaim, claim_output
+from mhbp.registry import ENGINES, load_spec
 from mhbp.run.graph_sink import GraphSink, GraphSinkFactory, live_graph_sink, no_graph_sink
 from mhbp.run.header import make_header
 from mhbp.run.lease import RunLease
@@ -62,7 +71,7 @@ from projections.project import project_log
 from recorders.events import Event, RunEnded, RunStarted
 from recorders.writer import LogWriter
 
-__all__ = ["RecordResult", "partial_path", "record", "resolve_config"]
+__all__ = ["RecordResult", "Recording", "external_driver", "open_recording", "partial_path", "record", "resolve_config"]
 
 
 @dataclass
@@ -86,6 +95,37 @@ class RecordResult:
         return (self.stats.sim_ns / 1e9) / self.wall_seconds if self.wall_seconds > 0 else math.inf
 
 
+Drive = Callable[[Session], None]
+"""What runs an open recording's loop: ``Session.run``, or a driver that steps it (``Session.step``/``act``)."""
+
+
+@dataclass
+class Recording:
+    """An open recording (:func:`open_recording`): its session, header and partial log; ``result`` once closed."""
+
+    session: Session
+    header: RunStarted
+    partial: Path
+    result: RecordResult | None = None
+
+
+def external_driver(config: RunConfig) -> Drive | None:
+    """The driver of a run whose extra engine takes its actions from outside (its class's ``driver``,
+    a ``"module:function"`` of mHBP's own code, never a config's), None for a run that needs none;
+    one with no driver (``gym``) is refused: only a Gymnasium agent can drive it."""
+    for spec in config.engines.extra:
+        cls = ENGINES.get(spec)
+        if not hasattr(cls, "wants_action"):
+            continue
+        target = getattr(cls, "driver", None)
+        if target is None:
+            raise ConfigError(f"engine '{spec}' takes its actions from an agent outside mHBP, so 'mhbp record' cannot run it",
+                              hint="drive it through the Gymnasium environments ('import mhbp.gym'), "
+                                   "or replay or re-record one of their logs")
+        return load_spec(target, where=f"engine '{spec}' driver")
+    return None
+
+
 def record(
     config: RunConfig,
     seed: int = 0,
@@ -105,9 +145,11 @@ def record(
     graph_sink: GraphSinkFactory | None = None,
     graph: str = "live",
     force: bool = False,
+    drive: Drive | None = None,
 ) -> RecordResult:
     """Record one run; see the module docstring. ``driver``/``database`` default to ``resolve_settings()``
-    (opened only when the run writes a graph).
+    (opened only when the run writes a graph). ``drive`` runs the loop (default ``Session.run``, or the
+    :func:`external_driver` of an engine driven from outside when ``inputs`` holds no actions).
 
     ``run_id`` replaces the derived run id (two recordings with the same id and inputs give the same
     bytes). ``inputs`` replaces the human tutor's socket with another :class:`~mhbp.run.inputs.InputSource`
@@ -116,6 +158,44 @@ def record(
     (module doc); ``graph_sink`` replaces the sink ``graph`` picks (see :mod:`mhbp.run.graph_sink`:
     a factory other than :func:`~mhbp.run.graph_sink.no_graph_sink` gets a driver and the lease).
     ``force`` replaces an existing log at ``out`` (or a stale ``out.partial``) when the run ends."""
+    if drive is None and inputs is None:
+        drive = external_driver(config)
+    with open_recording(config, seed, out=out, realtime=realtime, driver=driver, database=database, on_step=on_step,
+                        on_start=on_start, stop=stop, tutor_announce=tutor_announce, handle_sigint=handle_sigint,
+                        run_id=run_id, inputs=inputs, observers=observers, graph_sink=graph_sink, graph=graph,
+                        force=force) as recording:
+        if drive is None:
+            recording.session.run()
+        else:
+            drive(recording.session)
+    assert recording.result is not None
+    return recording.result
+
+
+@contextmanager
+def open_recording(
+    config: RunConfig,
+    seed: int = 0,
+    *,
+    out: Path | None = None,
+    realtime: bool = False,
+    driver: Any = None,
+    database: str | None = None,
+    on_step: Callable[[AgentStats], None] | None = None,
+    on_start: Callable[[RunStarted, Path], None] | None = None,
+    stop: Callable[[], bool] | None = None,
+    tutor_announce: Path | None = None,
+    handle_sigint: bool = True,
+    run_id: str | None = None,
+    inputs: Any = None,
+    observers: Iterable[object] = (),
+    graph_sink: GraphSinkFactory | None = None,
+    graph: str = "live",
+    force: bool = False,
+) -> Iterator[Recording]:
+    """A recording held open for the ``with`` block, which runs its session's loop (see :func:`record`
+    for the arguments); when the block ends the log is closed (a loop still going is interrupted
+    first) and ``Recording.result`` set. An exception from the block ends the log as :func:`record` does."""
     check_seed(seed)
     if run_id is not None:
         check_run_id(run_id)
@@ -126,11 +206,13 @@ def record(
     target = Path(out) if out is not None else Path.cwd() / f"{header.run_id}.mcap"
     custom = graph_sink is not None and graph_sink is not no_graph_sink
     needs_graph = custom or graph == "after" or (graph_sink is None and graph == "live")
-    with claim_output(target, force=force, error=LogError, stale_hint=_stale_hint) as claim:
+    with claim_output(target, force=force, error=LogError, stale_hint=_stale_hint) as claim, ExitStack() as lease:
         args = (config, seed, body, header, graph, realtime, on_step, on_start, stop, tutor_announce, handle_sigint, inputs, observers)
         if not needs_graph:
-            return _record(claim, no_graph_sink(run_id=header.run_id, mode=graph), None, None, *args)
-        with _graph_lease(driver, database, header.run_id) as (driver, database):
+            sink = no_graph_sink(run_id=header.run_id, mode=graph)
+            driver = database = None
+        else:
+            driver, database = lease.enter_context(_graph_lease(driver, database, header.run_id))
             if custom:
                 sink = graph_sink(driver, database, header.run_id, key=None)
             elif graph == "live":
@@ -138,7 +220,8 @@ def record(
             else:  # after: the finished log's projection replaces the graph of the run id
                 GraphProjector(driver, database=database).drop(header.run_id)
                 sink = no_graph_sink(run_id=header.run_id, mode=graph)
-            return _record(claim, sink, driver, database, *args)
+        with _recording(claim, sink, driver, database, *args) as recording:
+            yield recording
 
 
 def _stale_hint(partial: Path, out: Path) -> str:
@@ -163,13 +246,14 @@ def _graph_lease(driver: Any, database: str | None, run_id: str) -> Iterator[tup
             driver.close()
 
 
-def _record(
+@contextmanager
+def _recording(
     claim: OutputClaim, sink: GraphSink, driver: Any, database: str | None,
     config: RunConfig, seed: int, body: Any, header: RunStarted, graph: str, realtime: bool, on_step: Callable[[AgentStats], None] | None,
     on_start: Callable[[RunStarted, Path], None] | None, stop: Callable[[], bool] | None, tutor_announce: Path | None,
     handle_sigint: bool, inputs: Any, observers: Iterable[object],
-) -> RecordResult:
-    """The run itself, with its output claimed and its graph sink made (see :func:`record`)."""
+) -> Iterator[Recording]:
+    """The run itself, with its output claimed and its graph sink made (see :func:`open_recording`)."""
     partial = claim.partial
     tutor_ctx: Any = nullcontext(None)
     if config.tutor.kind == "human" and inputs is None:
@@ -195,8 +279,13 @@ def _record(
         wall0 = time.perf_counter()
         if pacer is not None:
             pacer.wall0 = wall0
+        recording = Recording(session, header, partial)
         try:
-            stats = session.run()
+            yield recording  # the block runs the loop
+            stats = session.stats if session.loop_ended else session.interrupt()
+        except GeneratorExit:  # an open recording dropped without closing (garbage collected): as a crash
+            writer.abandon()
+            raise
         except BaseException as exc:
             failure = _io_failure(exc, partial, writer)
             if failure is None:
@@ -224,8 +313,8 @@ def _record(
         start = time.perf_counter()
         project_log(out, {"graph": GraphProjector(driver, database=database)})
         graph_seconds = time.perf_counter() - start
-    return RecordResult(out, header, stats, wall, session.flush_seconds, completed=stats.ended == "completed",
-                        graph=graph, graph_seconds=graph_seconds)
+    recording.result = RecordResult(out, header, stats, wall, session.flush_seconds, completed=stats.ended == "completed",
+                                    graph=graph, graph_seconds=graph_seconds)
 
 
 def _close(writer: LogWriter, session: Session, sink: GraphSink, ended: RunEnded, *, graph: bool = True) -> GraphError | None:

@@ -12,7 +12,7 @@ from mhbp.registry import ENGINES
 from mhbp.errors import ConfigError
 from mhbp.tasks.poses import RIGHT_ARM
 
-SPEC = ("oracle", "random-walk", "random", "thesis", "control", "shuffled", "qtable", "mfec", "graph")
+SPEC = ("oracle", "random-walk", "random", "thesis", "control", "shuffled", "qtable", "mfec", "graph", "ppo", "dqn")
 
 
 def test_every_agent_of_the_spec_has_a_preset_on_the_common_base() -> None:

@@ -13,6 +13,7 @@ import numpy as np
 
 from mhbp.config.model import RunConfig
 from recorders.events import (
+    ActionChosen,
     CandidatePath,
     DecisionMade,
     EpisodeStarted,
@@ -66,6 +67,7 @@ def one_of_each(t_ns: int = 1_000_000_000) -> list[Event]:
         InputRejected(t_ns + 3, "tutor message is not JSON", 17),
         EpisodeStarted(t_ns + 3, 0, "reach", 2, {"RArmShx": 1.0, "RArmElx": -0.3}, (0.17, -0.7, 1.62)),
         TaskChecked(t_ns + 3, 0, 1, True, 10.0),
+        ActionChosen(t_ns + 3, "gym", 4, "RArmShx+0.6"),
         RunEnded(t_ns + 4, "completed"),
     ]
 
