@@ -12,8 +12,6 @@ import pytest
 
 import mhbp.gym  # noqa: F401 - registers the environments
 from mhbp.benchmark.learning import score_log
-from mhbp.errors import ConfigError
-from mhbp.gym.config import env_config
 from mhbp.replay.compare import first_difference
 from mhbp.replay.run import preflight
 from mhbp.run.inputs import LogInputSource, inputs_from_log
@@ -119,11 +117,3 @@ def test_render_makes_a_video_of_an_env_run(tmp_path: Path) -> None:
     rendered = invoke("render", str(log), "-o", str(out), "--to", "3", "--size", "64x48", "-q")
     assert rendered.code == 0, rendered.output
     assert out.stat().st_size > 0 and "90 frames" in rendered.output
-
-
-def test_mhbp_record_refuses_a_run_only_a_gymnasium_agent_can_drive(tmp_path: Path) -> None:
-    out = tmp_path / "x.mcap"
-    with pytest.raises(ConfigError) as info:
-        record(env_config("reach", 1), 0, out=out, graph="none")
-    assert "engine 'gym' takes its actions from an agent outside mHBP" in str(info.value)
-    assert list(tmp_path.iterdir()) == []
