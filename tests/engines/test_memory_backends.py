@@ -11,13 +11,15 @@ memory's one-statement cycle read must also equal the same reads composed from s
 from __future__ import annotations
 
 import dataclasses
+import functools
 
+import msgspec
 import numpy as np
 import pytest
 
 from mhbp.config.model import RunConfig
 from mhbp.engines import similarity
-from mhbp.engines.memory import DecisionRequest
+from mhbp.engines.memory import DecisionRequest, NextState, Path
 from mhbp.engines.memory.inproc import InProcessMemory
 from mhbp.engines.memory.neo4j import Neo4jMemory
 from mhbp.graphdb.read import GraphReader
@@ -32,6 +34,7 @@ from recorders.events import (
     StateCreated,
 )
 from tests.factories import decision_graph as g
+from tests.factories.queries import TEST_QUERIES
 
 NAMES = ("A", "B", "C", "D", "E")
 WINDOW = 12
@@ -81,7 +84,43 @@ def random_stream(run_id: str, rng: np.random.Generator, n: int, rel: str) -> li
     return out
 
 
-def ask_both(a, b, rng: np.random.Generator, events: list[Event], rel: str) -> int:
+def typed(value) -> bool:
+    """Records, numbers, strings and None, in tuples, lists or id-keyed maps: no row dicts, no JSON text."""
+    if isinstance(value, msgspec.Struct):
+        return all(typed(getattr(value, f)) for f in value.__struct_fields__ if f != "calls") and (
+            not hasattr(value, "calls") or all(isinstance(c, MicroCall) for c in value.calls))
+    if isinstance(value, (list, tuple)):
+        return all(typed(v) for v in value)
+    if isinstance(value, dict):
+        return all(isinstance(k, int) and typed(v) for k, v in value.items())
+    if isinstance(value, str):
+        return not value.startswith(("[", "{"))
+    return value is None or isinstance(value, (int, float))
+
+
+def apoc_paths(driver, database: str, run_id: str, starts: list[int], rel_filter: str, max_hops: int,
+               cost_per_step: float, max_paths: int) -> list[Path]:
+    """The paths APOC expands along the graph's own chain relationships (``tests/cypher/``): the
+    reference both memories' walk of the chain as a list must equal."""
+    rows, _, _ = driver.execute_query(
+        TEST_QUERIES.load("decision_paths_apoc"),
+        {"run": run_id, "starts": [{"id": s, "rank": r} for r, s in enumerate(starts)], "rel_filter": rel_filter,
+         "max_hops": max_hops, "cost_per_step": cost_per_step, "max_paths": max_paths},
+        database_=database,
+    )
+    def next_state(r) -> NextState | None:
+        if r["next_state"] is None:
+            return None
+        created = {a: t for a, t in r["next_action_times"] if a is not None}
+        return NextState(r["next_state"], tuple(r["next_actions"]), tuple(created.get(a) for a in r["next_actions"]))
+
+    return [Path(start=r["start"], rank=r["rank"], steps=r["steps"], value=r["value"], rewards=tuple(r["rewards"]),
+                 node_ids=tuple(r["node_ids"]), action_lists=tuple(tuple(a) for a in r["action_lists"]),
+                 end_t=r["end_t"], end_action=r["end_action"], next_state=next_state(r))
+            for r in rows]
+
+
+def ask_both(a, b, rng: np.random.Generator, events: list[Event], rel: str, reference) -> int:
     """Ask both memories every query with random arguments; returns how many non-empty answers matched."""
     readings = [e for e in events if isinstance(e, PerceptionRecorded)]
     states = [e.state_id for e in events if isinstance(e, StateCreated)]
@@ -93,6 +132,7 @@ def ask_both(a, b, rng: np.random.Generator, events: list[Event], rel: str) -> i
     def same(x, y) -> None:
         nonlocal hits
         assert x == y
+        assert typed(x) and typed(y), f"an answer that is not a typed record: {x!r:.200}"
         hits += bool(x)
 
     for limit in (1, 5, WINDOW):
@@ -111,11 +151,11 @@ def ask_both(a, b, rng: np.random.Generator, events: list[Event], rel: str) -> i
         values = {e.name: e.value + float(rng.choice([0.0, 0.1, -0.25])) for e in picked}
         threshold = float(rng.choice([0.0, 0.1, 0.25, 0.5]))
         current = similarity.search_ranges(values, threshold)
-        exclude = [e.perception_id for e in picked]
+        exclude = tuple(e.perception_id for e in picked)
         for limit in (3, 40, 10_000):
             same(a.similar_readings(current, threshold, exclude, limit), b.similar_readings(current, threshold, exclude, limit))
-        points = [{"key": i, "t_ns": int(t), "id": int(n)} for i, (t, n) in enumerate(
-            [node_keys[int(j)] for j in rng.integers(len(node_keys), size=6)] + [(int(rng.integers(0, 10**10)), 0)])]
+        points = [(int(t), int(n)) for t, n in
+                  [node_keys[int(j)] for j in rng.integers(len(node_keys), size=6)] + [(int(rng.integers(0, 10**10)), 0)]]
         same(a.states_after(points), b.states_after(points))
         request = DecisionRequest(
             current=current, threshold=threshold, exclude=exclude, limit=int(rng.choice([5, 50, 500])),
@@ -124,22 +164,29 @@ def ask_both(a, b, rng: np.random.Generator, events: list[Event], rel: str) -> i
             rel_filter=f"{rel}>", max_hops=int(rng.integers(1, 8)), cost_per_step=float(rng.choice([0.0, 0.5])),
             max_paths=int(rng.choice([2, 200])),
         )
-        before = b.round_trips
+        before = b.statements.copy()
         one = b.decision_inputs(request)
-        assert b.round_trips == before + 1, "a cycle's reads are one statement"
+        asked = b.statements - before
+        assert set(asked) <= {"decision_cycle_readings", "decision_cycle_chains"}, asked
+        assert asked["decision_cycle_readings"] == 1
+        if asked["decision_cycle_chains"] > 1:  # another chunk of clusters only while too few States were found
+            assert len(one.similar) < request.max_similar, asked
         same(a.decision_inputs(request), one)
         same(one, b.decision_inputs_composed(request))
     if states:
-        starts = [{"id": int(s), "rank": r} for r, s in enumerate(
-            dict.fromkeys(int(states[int(j)]) for j in rng.integers(len(states), size=5)))]
-        starts.append({"id": ids[0], "rank": len(starts)})  # maybe not a State: no paths from it
+        starts = list(dict.fromkeys(int(states[int(j)]) for j in rng.integers(len(states), size=5)))
+        starts.append(ids[0])  # maybe not a State: no paths from it
         for hops, cost, most in ((1, 0.0, 200), (4, 0.5, 200), (9, 0.0, 3)):
             rows = a.paths(starts, f"{rel}>", hops, cost, most)
             same(rows, b.paths(starts, f"{rel}>", hops, cost, most))
+            same(rows, reference(starts, f"{rel}>", hops, cost, most))
         same(a.paths(starts, "OTHER>", 4, 0.0, 200), [])
         some = [int(i) for i in rng.choice(ids, size=min(8, len(ids)), replace=False)]
-        same(a.state_values(some + states[:3]), b.state_values(some + states[:3]))
-        same(a.actions(some), b.actions(some))
+        for state_ids, action_ids in ((some + states[:3], some), ([], some[:2] + some[:2])):
+            mine, theirs = a.plan_nodes(state_ids, action_ids), b.plan_nodes(state_ids, action_ids)
+            assert mine == theirs and typed(mine) and typed(theirs)
+            same(mine.states, theirs.states)
+            same(mine.actions, theirs.actions)
     for t, n in [node_keys[int(j)] for j in rng.integers(len(node_keys), size=4)] + [(0, 0), (10**12, 0)]:
         for limit in (0, 1, 7, 10_000):  # the transitions since a point (the graph engine's read)
             same(a.chain_after(t, n, limit), b.chain_after(t, n, limit))
@@ -165,7 +212,7 @@ def test_both_memories_answer_every_query_alike(seed, neo4j_driver, neo4j_settin
                     memory.process_event(index, events[index])
             done = cut
             neo.sync()
-            hits += ask_both(inproc, neo, rng, events[:cut], rel)
+            hits += ask_both(inproc, neo, rng, events[:cut], rel, functools.partial(apoc_paths, neo4j_driver, db, run_id))
         assert hits > 20, "the random queries found too little to compare"
     finally:
         g.delete(neo4j_driver, db, run_id)
