@@ -13,7 +13,7 @@ from mhbp.errors import ConfigError
 from mhbp.tasks.poses import RIGHT_ARM
 
 SPEC = ("oracle", "random-walk", "random", "thesis", "control", "shuffled", "qtable", "mfec", "graph", "qtable-tuned",
-        "mfec-tuned")
+        "mfec-tuned", "ppo", "dqn")
 
 
 def test_every_agent_of_the_spec_has_a_preset_on_the_common_base() -> None:
