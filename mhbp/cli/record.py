@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import signal
 from pathlib import Path
 from typing import Any
 
@@ -94,7 +95,7 @@ def record_command(
             live.close()
     _summary(result)
     if not result.completed:
-        raise typer.Exit(130)
+        raise typer.Exit(128 + (result.stop_signal or signal.SIGINT))  # 130 Ctrl-C, 143 SIGTERM, 129 SIGHUP
 
 
 def _live_view(config: Any, port: int) -> Any:

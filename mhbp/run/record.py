@@ -24,7 +24,7 @@ one line naming the kept log, which holds every event and which the graph never 
 reported after the log is finished and renamed.
 
 The log is written to ``LOG.partial`` and renamed to ``LOG`` only when the run ended cleanly
-(completed, or interrupted with Ctrl-C or SIGTERM); a crash leaves the readable ``.partial`` and never
+(completed, or interrupted with Ctrl-C, SIGTERM or SIGHUP); a crash leaves the readable ``.partial`` and never
 touches an existing ``LOG``.
 
 :func:`open_recording` is the same recording held open for a driver that steps its session
@@ -54,7 +54,7 @@ import neo4j
 from mhbp.body import load_body
 from mhbp.config.engine_tables import complete as complete_engine_settings
 from mhbp.config.model import RunConfig
-from mhbp.errors import ConfigError, GraphError, LogError, MhbpError, Neo4jUnavailableError
+from mhbp.errors import ConfigError, GraphError, LogError, MhbpError, Neo4jUnavailableError, RegistryError
 from mhbp.graphdb.connect import driver_or_open
 from mhbp.outputs import OutputClaim, claim_output
 from mhbp.registry import ENGINES, load_spec
@@ -88,6 +88,8 @@ class RecordResult:
     """``live``, ``after`` or ``none``: how the graph was (or was not) built."""
     graph_seconds: float = 0.0
     """Wall time of the projection after the run (``graph="after"``)."""
+    stop_signal: int | None = None
+    """The signal that ended an interrupted run (SIGINT, SIGTERM or SIGHUP), else None."""
 
     @property
     def realtime_factor(self) -> float:
@@ -114,7 +116,10 @@ def external_driver(config: RunConfig) -> Drive | None:
     a ``"module:function"`` of mHBP's own code, never a config's), None for a run that needs none;
     one with no driver (``gym``) is refused: only a Gymnasium agent can drive it."""
     for spec in config.engines.extra:
-        cls = ENGINES.get(spec)
+        try:
+            cls = ENGINES.get(spec)
+        except RegistryError as exc:  # the same words as the config's own check of engines.extra
+            raise ConfigError(f"engines.extra: {exc.message}", hint=exc.hint) from None
         if not hasattr(cls, "wants_action"):
             continue
         target = getattr(cls, "driver", None)
@@ -314,7 +319,8 @@ def _recording(
         project_log(out, {"graph": GraphProjector(driver, database=database)})
         graph_seconds = time.perf_counter() - start
     recording.result = RecordResult(out, header, stats, wall, session.flush_seconds, completed=stats.ended == "completed",
-                                    graph=graph, graph_seconds=graph_seconds)
+                                    graph=graph, graph_seconds=graph_seconds,
+                                    stop_signal=interrupted.signum if stats.ended != "completed" else None)
 
 
 def _close(writer: LogWriter, session: Session, sink: GraphSink, ended: RunEnded, *, graph: bool = True) -> GraphError | None:
@@ -403,27 +409,39 @@ def _any_of(*checks: Callable[[], bool] | None) -> Callable[[], bool]:
     return lambda: any(c() for c in live)
 
 
-_STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
-"""Ctrl-C, and what ``kill``, ``timeout`` and ``docker stop`` send: both end a recording cleanly."""
+_STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+"""Ctrl-C, what ``kill``, ``timeout`` and ``docker stop`` send, and a closed terminal: each ends a
+recording cleanly."""
+
+
+class _StopFlag:
+    """Called: has a stop signal come? ``signum``: which one came first."""
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+
+    def __call__(self) -> bool:
+        return self.signum is not None
 
 
 @contextmanager
 def _interrupt_flag(enabled: bool):
-    """A first Ctrl-C or SIGTERM asks the loop to stop at the next micro-action boundary (the log
-    gets its ``run_ended`` and footer); a second one raises."""
-    flag = threading.Event()
+    """A first Ctrl-C, SIGTERM or SIGHUP asks the loop to stop at the next micro-action boundary
+    (the log gets its ``run_ended`` and footer); a second one raises. The flag's ``signum`` is the
+    first signal's number."""
+    flag = _StopFlag()
     if not enabled or threading.current_thread() is not threading.main_thread():
-        yield flag.is_set
+        yield flag
         return
 
     def handler(signum: int, frame: Any) -> None:
-        if flag.is_set():
+        if flag():
             raise KeyboardInterrupt
-        flag.set()
+        flag.signum = signum
 
     previous = {sig: signal.signal(sig, handler) for sig in _STOP_SIGNALS}
     try:
-        yield flag.is_set
+        yield flag
     finally:
         for sig, old in previous.items():
             signal.signal(sig, old)

@@ -108,6 +108,7 @@ def test_resuming_with_other_seeds_is_refused_before_anything_runs(measured) -> 
     (["--seeds", "0-1", "--min-share", "1.5"], "--min-share 1.5 must be a share between 0 and 1"),
     (["--seeds", "0-1", "--workers", "0"], "--workers 0 must be a whole number >= 1"),
 ])
+@pytest.mark.timeout(120)  # no recording: the module's longer timeout is for the measured runs
 def test_bad_input_is_one_line_and_records_nothing(tmp_path: Path, args: list[str], words: str) -> None:
     out = tmp_path / "out"
     line = invoke("verify-thesis", *args, "-o", out).one_error_line()
@@ -115,6 +116,7 @@ def test_bad_input_is_one_line_and_records_nothing(tmp_path: Path, args: list[st
     assert not out.exists()
 
 
+@pytest.mark.timeout(120)
 def test_options_of_a_seeds_run_need_seeds_and_seeds_take_no_logs(tmp_path: Path) -> None:
     line = invoke("verify-thesis", "--only", "experiment-01").one_error_line()
     assert "--only applies only with --seeds" in line

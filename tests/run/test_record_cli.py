@@ -98,19 +98,22 @@ def test_a_killed_recorder_leaves_a_readable_partial(tmp_path, run_id, cleanup, 
 
 
 @pytest.mark.slow
-def test_sigterm_ends_a_recording_as_cleanly_as_ctrl_c(tmp_path, run_id, cleanup, neo4j_env) -> None:
-    """What ``timeout``, ``kill`` and ``docker stop`` send: the log is complete and ends with run_ended."""
+@pytest.mark.parametrize(("sig", "code"), [(signal.SIGTERM, 143), (signal.SIGHUP, 129)], ids=["SIGTERM", "SIGHUP"])
+def test_sigterm_and_sighup_end_a_recording_as_cleanly_as_ctrl_c(sig, code, tmp_path, run_id, cleanup, neo4j_env) -> None:
+    """What ``timeout``, ``kill`` and ``docker stop`` send, and a closed terminal: the log is complete
+    and ends with run_ended; the exit status is 128 + the signal's number."""
     cleanup.append(run_id)
     out = tmp_path / "termed.mcap"
     partial = Path(str(out) + ".partial")
     with spawn("record", "baseline", "--realtime", "--sim-seconds", "600", "-q", "-o", out, "--run-id", run_id,
                env={**neo4j_env, "XDG_DATA_HOME": str(tmp_path / "data")}) as proc:
         proc.wait_for(lambda: len(_flushed(partial)) > 1, "flushed chunk of events after the header")
-        proc.proc.send_signal(signal.SIGTERM)
+        proc.proc.send_signal(sig)
         done = proc.finish()
-    assert done.code == 130, done.err
+    assert done.code == code, done.err
     assert "(interrupted)" in done.out and "Traceback" not in done.err
     assert out.exists() and not partial.exists()
+    assert not list(tmp_path.glob("*.journal")), "the side journal goes with the partial"
     events, status = read_events(out)
     assert status.complete and isinstance(events[-1], RunEnded) and events[-1].reason == "interrupted"
 
