@@ -70,7 +70,7 @@ def test_the_check_finds_a_missing_module_and_a_stale_name(tmp_path: Path) -> No
 
 def test_no_page_links_a_file_that_is_not_in_the_repository() -> None:
     missing = []
-    for page in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")), ROOT / "BENCHMARKS.md", ROOT / "LEARNING.md"]:
+    for page in [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md")), ROOT / "BENCHMARKS.md", ROOT / "LEARNING.md"]:
         for target in re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", page.read_text(encoding="utf-8")):
             if "://" in target or target.startswith("mailto:"):
                 continue

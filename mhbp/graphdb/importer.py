@@ -34,7 +34,7 @@ import subprocess
 import tempfile
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -50,6 +50,18 @@ DATABASE = "neo4j"
 STORE_FOLDERS = ("databases", "transactions")
 """The folders of ``data/`` that hold one database (``<folder>/neo4j``)."""
 IMPORTER_HEAP = "2g"
+
+READ_BUFFER_MIB = 4
+"""The importer's default ``--read-buffer-size`` (MiB)."""
+
+
+def read_buffer_mib(multiline: Sequence[Path]) -> int:
+    """The read buffer the importer needs for ``multiline`` files: its default, or the largest such
+    file and one MiB more. With a smaller buffer the importer splits a file of multi-line fields
+    inside a field and reads the rest of a macro-action's source text as the next columns (seen with
+    4.3 MB Action files of 30-minute runs: "Not an integer: \"self.function_0005(motor)\"")."""
+    largest = max((p.stat().st_size for p in multiline), default=0)
+    return max(READ_BUFFER_MIB, -(-largest // 2**20) + 1)
 C1_ONLY_BELOW = 20_000_000
 """Below this many nodes and relationships the importer's JVM compiles with C1 only
 (``-XX:TieredStopAtLevel=1``): on the 3-hour experiment-11 log (58k nodes, 78k relationships) that
@@ -154,7 +166,8 @@ def import_command(java: Path, classpath: str, staging: Staging, nodes: dict[str
         "--trim-strings=false", "--normalize-types=true", f"--report-file={staging.root / 'import.report'}",
     ]
     if multiline:
-        cmd += ["--multiline-fields-format=v2", f"--multiline-fields={_list(multiline)}"]
+        cmd += ["--multiline-fields-format=v2", f"--multiline-fields={_list(multiline)}",
+                f"--read-buffer-size={read_buffer_mib(multiline)}m"]
     cmd += [f"--nodes={label}={_list(files)}" for label, files in nodes.items()]
     cmd += [f"--relationships={rel}={_list(files)}" for rel, files in relationships.items() if len(files) > 1]
     return cmd

@@ -150,3 +150,15 @@ def test_piped_progress_is_lines(monkeypatch: pytest.MonkeyPatch) -> None:
     assert re.fullmatch(r"rebuild: reading logs done in \d+\.\d s", shown[2])
     assert shown[3] == "rebuild: importing (50%)"
     assert re.fullmatch(r"rebuild: importing done in \d+\.\d s", shown[4]) and len(shown) == 5
+
+
+def test_the_importer_reads_files_of_multi_line_fields_with_a_buffer_larger_than_the_largest(tmp_path: Path) -> None:
+    """A 30-minute run's Action file (4.3 MB of multi-line source texts) split inside a field with
+    the importer's 4 MiB default buffer; the buffer is the largest such file and one MiB more."""
+    from mhbp.graphdb.importer import READ_BUFFER_MIB, read_buffer_mib
+
+    small, large = tmp_path / "run-0.Action.csv", tmp_path / "run-1.Action.csv"
+    small.write_bytes(b"x" * 1000)
+    large.write_bytes(b"x" * (4 * 2**20 + 300_000))
+    assert read_buffer_mib([]) == READ_BUFFER_MIB == read_buffer_mib([small])
+    assert read_buffer_mib([small, large]) == 6
