@@ -73,6 +73,8 @@ def _sweep_report(inputs: list[Path], sweeps: list[Path], out: Path | None) -> N
         raise MhbpError(f"{others[0]} is not a sweep folder, but {sweeps[0]} is",
                         hint="report on sweep folders or on logs, not both at once")
     result = write_sweep_report(sweeps, out if out is not None else sweeps[0] / "report")
+    for line in result.left_out:
+        typer.echo(f"warning: left out {line}", err=True)
     runs = sum(len(g.run_ids) for g in result.groups)
     typer.echo(f"sweep report on {runs} run(s) in {len(result.groups)} group(s) written to {result.out_dir}/")
     for group in result.groups:

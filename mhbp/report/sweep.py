@@ -57,6 +57,8 @@ class SweepReport:
     """Per-run measures with ``experiment``, ``seed`` and ``group`` columns."""
     failed: int
     grid_s: np.ndarray
+    left_out: tuple[str, ...] = ()
+    """Logs listed as done that are incomplete or unreadable: ``"<log>: <why>"``, left out of every mean."""
 
 
 def _text(value: Any) -> str:
@@ -88,8 +90,26 @@ def _tables_current(tables: Path, run_id: str) -> bool:
     return ended is not None and int(ended) == stored
 
 
-def _load(folder: Path) -> tuple[list[dict[str, Any]], int]:
-    """The finished tasks of one sweep folder (tables brought up to date) and how many failed."""
+def _log_problem(path: Path) -> str | None:
+    """Why the log at ``path`` cannot stand for a finished run (truncated, unreadable, not
+    completed), or None when it can."""
+    # deferred: the log reader, only for a sweep report
+    from recorders.reader import open_log
+
+    try:
+        status = open_log(path).status()
+    except MhbpError as exc:
+        return exc.message.removeprefix(f"{path}: ")
+    if not status.complete:
+        return status.message
+    if status.ended != "completed":
+        return f"the run ended {status.ended!r}, not completed"
+    return None
+
+
+def _load(folder: Path) -> tuple[list[dict[str, Any]], int, list[str]]:
+    """The finished tasks of one sweep folder (tables brought up to date), how many failed, and the
+    logs listed as done that are left out (incomplete or unreadable), each with why."""
     # deferred: mhbp.sweep pulls in the recorder and MuJoCo, and bands matplotlib: only for a sweep report
     from mhbp.sweep import manifest as mf
     from mhbp.sweep.project import TABLES, project_tables
@@ -101,24 +121,35 @@ def _load(folder: Path) -> tuple[list[dict[str, Any]], int]:
         if not mf.log_path(folder, task["run_id"]).exists():
             raise MhbpError(f"{folder}: sweep.json lists {task['log']} as done but the file is missing",
                             hint=f"record it again with 'mhbp sweep … --resume -o {folder}'")
+    left_out = []
+    for task in list(done):
+        problem = _log_problem(mf.log_path(folder, task["run_id"]))
+        if problem is not None:
+            left_out.append(f"{folder / task['log']}: {problem}")
+            done.remove(task)
     if any(not _tables_current(folder / TABLES, t["run_id"]) for t in done):
         project_tables(folder)
     for task in done:
         task["experiment"] = doc["experiment"]
         task["tables"] = folder / TABLES
-    return done, failed
+    return done, failed, left_out
 
 
-def build(folders: Sequence[Path], *, resamples: int = agg.RESAMPLES) -> tuple[list[Group], pl.DataFrame, int, np.ndarray]:
-    """Groups with their estimates and curves, the per-run measures, failures and the time grid."""
+def build(folders: Sequence[Path], *, resamples: int = agg.RESAMPLES
+          ) -> tuple[list[Group], pl.DataFrame, int, np.ndarray, list[str]]:
+    """Groups with their estimates and curves, the per-run measures, failures, the time grid and
+    the logs left out (incomplete or unreadable, each with why)."""
     tasks: list[dict[str, Any]] = []
     failed = 0
+    left_out: list[str] = []
     for folder in folders:
-        done, n_failed = _load(Path(folder))
+        done, n_failed, skipped = _load(Path(folder))
         tasks += done
         failed += n_failed
+        left_out += skipped
     if not tasks:
-        raise MhbpError(f"no finished task in {', '.join(str(f) for f in folders)}", hint="run the sweep (again) with --resume")
+        why = f" ({'; '.join(left_out)})" if left_out else ""
+        raise MhbpError(f"no finished task in {', '.join(str(f) for f in folders)}{why}", hint="run the sweep (again) with --resume")
     groups: dict[tuple[str, str], Group] = {}
     frames, events = [], {name: [] for name in agg.CURVES}
     ends: dict[str, int] = {}
@@ -157,14 +188,14 @@ def build(folders: Sequence[Path], *, resamples: int = agg.RESAMPLES) -> tuple[l
         pl.col("run").replace_strict(experiment).alias("experiment"),
         pl.col("run").replace_strict(seed, return_dtype=pl.Int64).alias("seed"),
     ).sort("group", "seed").select("group", "experiment", "seed", "run", *agg.MEASURES)
-    return ordered, measures, failed, grid_ns / 1e9
+    return ordered, measures, failed, grid_ns / 1e9, left_out
 
 
 def _num(value: float | None, digits: int = 3) -> str:
     return "–" if value is None else f"{value:.{digits}g}" if abs(value) < 1000 else f"{value:.0f}"
 
 
-def render_markdown(groups: Sequence[Group], failed: int, resamples: int) -> str:
+def render_markdown(groups: Sequence[Group], failed: int, resamples: int, left_out: Sequence[str] = ()) -> str:
     lines = [
         "# Sweep: means across seeds",
         "",
@@ -180,7 +211,10 @@ def render_markdown(groups: Sequence[Group], failed: int, resamples: int) -> str
             e = g.estimates[m]
             cells.append("–" if e.mean is None else f"{_num(e.mean)} [{_num(e.low)}, {_num(e.high)}]")
         lines.append(f"| {g.label} | {len(g.run_ids)} | " + " | ".join(cells) + " |")
-    lines += ["", f"Failed tasks left out: {failed}." if failed else "No task failed.", "",
+    lines += ["", f"Failed tasks left out: {failed}." if failed else "No task failed."]
+    if left_out:
+        lines += ["", f"Logs left out, incomplete or unreadable ({len(left_out)}):", *(f"- {line}" for line in left_out)]
+    lines += ["",
               "![measures](sweep_measures.png)", "", "![curves](sweep_curves.png)", ""]
     return "\n".join(lines)
 
@@ -207,8 +241,8 @@ def write_sweep_report(folders: Sequence[Path], out_dir: Path, *, resamples: int
     existing = next(p for p in (out_dir, *out_dir.parents) if p.exists())
     if not existing.is_dir():
         raise MhbpError(f"-o {out_dir}: {existing} is a file, not a folder", hint="give a folder for the report")
-    groups, measures, failed, grid_s = build(folders, resamples=resamples)
-    markdown = render_markdown(groups, failed, resamples)
+    groups, measures, failed, grid_s, left_out = build(folders, resamples=resamples)
+    markdown = render_markdown(groups, failed, resamples, left_out)
     table = render_aggregate_csv(groups)
     runs_csv = measures.write_csv()
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -226,4 +260,4 @@ def write_sweep_report(folders: Sequence[Path], out_dir: Path, *, resamples: int
             leftover.unlink()
         staging.rmdir()
     return SweepReport(out_dir=out_dir, files=[out_dir / n for n in OUTPUTS], groups=groups, measures=measures,
-                       failed=failed, grid_s=grid_s)
+                       failed=failed, grid_s=grid_s, left_out=tuple(left_out))
