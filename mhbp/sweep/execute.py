@@ -10,9 +10,12 @@ from __future__ import annotations
 
 import logging
 import os
+import secrets
+import shutil
+import tempfile
 import time
 from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -76,15 +79,62 @@ def _environment(values: dict[str, str]) -> Iterator[None]:
                 os.environ[key] = value
 
 
+MAX_TEMP_BASE = 30
+"""The longest temporary folder a Ray session goes under: Ray adds about 75 bytes to reach its sockets."""
+
+TOKEN_PATH = Path("~/.ray/auth_token")
+"""Where Ray reads the token of its token authentication (and would write one, readable by all)."""
+
+
+def private_token(path: Path = TOKEN_PATH) -> Path:
+    """The local instance's token, user-only: made here (256 random bits, as Ray makes them) when
+    missing, so Ray never writes it with the umask's permissions; an existing token file and its
+    folder are made user-only (``chmod 600`` and ``700``)."""
+    path = path.expanduser()
+    path.parent.mkdir(mode=0o700, parents=True, exist_ok=True)
+    os.chmod(path.parent, 0o700)
+    try:
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    except FileExistsError:
+        os.chmod(path, 0o600)
+        return path
+    with os.fdopen(fd, "w") as f:
+        f.write(secrets.token_hex(32))
+    return path
+
+
+@contextmanager
+def private_temp_dir() -> Iterator[str]:
+    """A user-only folder for the local instance's session files (Ray's own default, /tmp/ray, is
+    world-writable and keeps every session), removed when the instance has shut down. It is made
+    in the temporary folder, or in /tmp when that path is too long for the sockets Ray puts under
+    it (a Unix socket's path has at most 107 bytes)."""
+    base = tempfile.gettempdir()
+    folder = tempfile.mkdtemp(prefix="mhbp-ray-", dir=base if len(base) <= MAX_TEMP_BASE else "/tmp")
+    try:
+        yield folder
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
 @contextmanager
 def ray_session(workers: int, address: str | None = None) -> Iterator[RayInfo]:
     """Start (or join) Ray for the ``with`` block and shut it down after."""
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise SweepError(f"--workers {workers!r} must be a whole number >= 1")
     address = address or os.environ.get("RAY_ADDRESS") or None
+    with ExitStack() as stack:
+        temp_dir = stack.enter_context(private_temp_dir()) if address is None else None
+        yield stack.enter_context(_ray(workers, address, temp_dir))
+
+
+@contextmanager
+def _ray(workers: int, address: str | None, temp_dir: str | None) -> Iterator[RayInfo]:
     start = time.perf_counter()
     try:
         if address is None:
+            if os.environ.get("RAY_AUTH_MODE", "token") == "token":
+                private_token()
             with _environment(_local_environment()):
                 # deferred: Ray is heavy and reads its environment when imported: only a running sweep loads it
                 import ray
@@ -94,7 +144,7 @@ def ray_session(workers: int, address: str | None = None) -> Iterator[RayInfo]:
                 ray.init(
                     address="local", num_cpus=workers, include_dashboard=False, log_to_driver=False,
                     _node_ip_address="127.0.0.1", object_store_memory=OBJECT_STORE_BYTES,
-                    logging_level=logging.ERROR, namespace="mhbp-sweep",
+                    logging_level=logging.ERROR, namespace="mhbp-sweep", _temp_dir=temp_dir,
                 )
         else:
             with _environment({"RAY_USAGE_STATS_ENABLED": os.environ.get("RAY_USAGE_STATS_ENABLED", "0")}):
