@@ -357,7 +357,8 @@ def _io_failure(exc: BaseException, partial: Path, writer: LogWriter) -> MhbpErr
     Both name the partial log, which keeps every event written before the failure."""
     if isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT):
         return LogError(
-            f"the disk is full: the recording stopped at event {writer.count}; the partial log is kept as {partial}",
+            f"the disk is full: the recording stopped at event {writer.count}, of which {writer.durable} reached the disk "
+            f"and are kept in the partial log {partial}",
             hint=f"free some space, then 'mhbp log recover {partial} OUT' completes what it holds",
         )
 

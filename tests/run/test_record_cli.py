@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 from pathlib import Path
@@ -11,6 +12,7 @@ import pytest
 
 from mhbp.errors import MhbpError
 from recorders.events import FeedbackGiven, RunEnded
+from projections.graph import GraphProjector
 from recorders.reader import read_events
 from tests.harness import run, spawn
 
@@ -119,7 +121,8 @@ def test_sigterm_and_sighup_end_a_recording_as_cleanly_as_ctrl_c(sig, code, tmp_
 
 
 @pytest.mark.slow
-def test_a_full_disk_ends_the_recording_with_one_line_and_keeps_the_partial_log(tmp_path, run_id, cleanup, neo4j_env) -> None:
+def test_a_full_disk_ends_the_recording_with_one_line_and_keeps_the_partial_log(tmp_path, run_id, cleanup, neo4j_env,
+                                                                              neo4j_driver, neo4j_settings) -> None:
     """A real full filesystem (a 200 kB tmpfs, unmounted afterwards): exit 2, one line naming the
     partial log, no traceback; the partial log reads back as a truncated log."""
     if os.geteuid() != 0:
@@ -139,5 +142,9 @@ def test_a_full_disk_ends_the_recording_with_one_line_and_keeps_the_partial_log(
         assert partial.exists() and not out.exists()
         events, status = read_events(partial)
         assert not status.complete and events[0].run_id == run_id and len(events) > 10
+        stopped, kept = map(int, re.search(r"stopped at event (\d+), of which (\d+) reached the disk", line).groups())
+        assert kept == len(events) <= stopped, (line, len(events))  # the message names what is readable
+        applied = GraphProjector(neo4j_driver, database=neo4j_settings.database).position(run_id)
+        assert applied is not None and applied < kept, "the live graph holds no event the log does not"
     finally:
         subprocess.run(["umount", str(tiny)], check=True)
