@@ -70,6 +70,10 @@ class ServerError(MhbpError):
     """The local Neo4j server could not be installed, started or stopped."""
 
 
+class OutputError(MhbpError):
+    """A file a command writes could not be written (a full disk): nothing partial is left."""
+
+
 class TutorError(MhbpError):
     """A tutor message was malformed, oversized or unauthenticated, or no recording listens."""
 

@@ -44,10 +44,25 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from mhbp.errors import MhbpError
+from mhbp.errors import MhbpError, OutputError
 from mhbp.paths import special_kind
 
 __all__ = ["FolderClaim", "OutputClaim", "check_parent", "claim_folder", "claim_output", "hidden_partial", "log_partial"]
+
+
+def is_disk_full(exc: BaseException) -> bool:
+    """True for a full disk or an exceeded quota, raised as ``OSError`` or as a library's error
+    that quotes the OS's (polars' ``ComputeError: … No space left on device (os error 28)``)."""
+    if isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT):
+        return True
+    text = str(exc)
+    return isinstance(exc, Exception) and ("No space left on device" in text or "Disk quota exceeded" in text)
+
+
+def disk_full(path: Path) -> OutputError:
+    """The one-line error of a write into ``path`` that a full disk stopped."""
+    return OutputError(f"the disk is full: cannot write {path} (no space left on device); no partial file is left "
+                       "and what was there before is unchanged", hint="free some space and run the command again")
 
 
 def log_partial(out: Path) -> Path:

@@ -34,6 +34,7 @@ from recorders.events import (
 )
 
 from mhbp.errors import LogError
+from mhbp.outputs import disk_full, is_disk_full
 from projections.rows import action_row, perception_row, reward_row, state_row
 from projections.table_schema import SCHEMAS, TABLE_KINDS
 from projections.base import canonical_json, check_header
@@ -234,7 +235,13 @@ def _write_atomic(path: Path, write: Any) -> None:
     """Write through ``<name>.tmp`` in the same folder, fsync, then rename over ``path``."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
-    write(tmp)
-    with open(tmp, "rb") as fh:
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    try:
+        write(tmp)
+        with open(tmp, "rb") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException as exc:
+        tmp.unlink(missing_ok=True)
+        if is_disk_full(exc):
+            raise disk_full(path) from None
+        raise

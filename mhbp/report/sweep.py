@@ -24,6 +24,7 @@ import numpy as np
 import polars as pl
 
 from mhbp.errors import MhbpError
+from mhbp.outputs import disk_full, is_disk_full
 from mhbp.report import aggregate as agg
 
 OUTPUTS = ("sweep.md", "aggregate.csv", "runs.csv", "sweep_measures.png", "sweep_curves.png")
@@ -255,6 +256,10 @@ def write_sweep_report(folders: Sequence[Path], out_dir: Path, *, resamples: int
         bands.curves_plot(groups, grid_s, staging / "sweep_curves.png")
         for name in OUTPUTS:
             os.replace(staging / name, out_dir / name)
+    except BaseException as exc:
+        if is_disk_full(exc):
+            raise disk_full(out_dir) from None
+        raise
     finally:
         for leftover in staging.iterdir():
             leftover.unlink()

@@ -33,6 +33,7 @@ from mhbp.report.thesis_claims import CLAIMS, Verdict, verdict_of_log
 MINUTE_CURVES = ("experiment-11",)
 """Experiments whose logs get per-simulated-minute curves (the thesis ran 11 for 3 hours)."""
 from mhbp.errors import MhbpError
+from mhbp.outputs import disk_full, is_disk_full
 from mhbp.paths import LOGS_DIR, shown
 
 DEFAULT_OUT = Path("out/report")
@@ -216,6 +217,10 @@ def write_report(inputs: Sequence[Path], out_dir: Path = DEFAULT_OUT, *, work_di
         names = ["report.md", "report.csv", *plots.PLOTS, *minute_plots.values()]
         for name in names:
             os.replace(staging / name, out_dir / name)
+    except BaseException as exc:
+        if is_disk_full(exc):
+            raise disk_full(out_dir) from None
+        raise
     finally:
         for leftover in staging.iterdir():
             leftover.unlink()

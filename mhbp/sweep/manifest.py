@@ -21,6 +21,7 @@ from typing import Any
 
 from mhbp.config.experiments import config_diff
 from mhbp.errors import LogError, MhbpError
+from mhbp.outputs import disk_full, is_disk_full
 from mhbp.run.header import make_header
 from mhbp.sweep.tasks import SweepPlan, SweepTask
 from recorders.reader import open_log
@@ -48,8 +49,10 @@ def write_atomic(path: Path, data: bytes) -> None:
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         Path(tmp).unlink(missing_ok=True)
+        if is_disk_full(exc):
+            raise disk_full(path) from None
         raise
 
 
